@@ -1,0 +1,406 @@
+#include "config/loader/train_config.h"
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "config/loader/quantity.h"
+#include "models/brake_pipe/brake_pipe.h"
+#include "models/common/units.h"
+
+namespace brake_hil::config {
+namespace {
+
+constexpr int kMaxCars = 1000;
+constexpr int kMaxElementsPerCar = 64;
+constexpr int kMaxLocoElements = 64;
+constexpr double kMinTemperatureC = -50.0;
+constexpr double kMaxTemperatureC = 60.0;
+constexpr double kMinAtmospherePa = 50e3;   // ~5500 m altitude
+constexpr double kMaxAtmospherePa = 110e3;  // above the sea-level record (108.5 kPa)
+constexpr double kMaxStepS = 0.01;          // models::AirBrakeSystem accepts (0, 10 ms]
+
+// How a pressure key is read: a LEVEL is gauge in the file and absolute in the model; a
+// DIFFERENCE (or a value the model keeps as gauge) is only scaled.
+enum class Kind { kPlain, kGaugeLevel, kDiameterToArea };
+enum class Min { kPositive, kNonNegative };
+
+template <typename Params>
+struct Field {
+  const char* key;
+  Dimension dim;
+  double Params::*member;
+  Min min{Min::kPositive};
+  Kind kind{Kind::kPlain};
+};
+
+using VF = Field<models::Valve26cParams>;
+using CF = Field<models::CcuParams>;
+using models::CcuParams;
+using models::Valve26cParams;
+using D = Dimension;
+
+// Every Valve26cParams field but air_temperature_k and atmosphere_pa (from `air`).
+const std::vector<VF>& ValveFields() {
+  static const std::vector<VF> f = {
+      {"main_reservoir", D::kPressure, &Valve26cParams::main_reservoir_pa, Min::kPositive,
+       Kind::kGaugeLevel},
+      {"feed_valve", D::kPressure, &Valve26cParams::feed_valve_pa, Min::kPositive,
+       Kind::kGaugeLevel},
+      {"minimum_reduction", D::kPressure, &Valve26cParams::minimum_reduction_pa},
+      {"full_service_reduction", D::kPressure, &Valve26cParams::full_service_reduction_pa},
+      {"er_volume", D::kVolume, &Valve26cParams::er_volume_m3},
+      {"reg_diaphragm_area", D::kArea, &Valve26cParams::reg_diaphragm_area_m2},
+      {"reg_spring_rate", D::kSpringRate, &Valve26cParams::reg_spring_rate_n_per_m},
+      {"reg_max_opening", D::kLength, &Valve26cParams::reg_max_opening_m},
+      {"reg_seat_radius", D::kLength, &Valve26cParams::reg_seat_radius_m},
+      {"reg_seat_inner_diameter", D::kLength, &Valve26cParams::reg_seat_inner_diameter_m},
+      {"reg_supply_orifice", D::kArea, &Valve26cParams::reg_supply_orifice_m2},
+      {"reg_exhaust_orifice", D::kArea, &Valve26cParams::reg_exhaust_orifice_m2},
+      {"relay_diaphragm_area", D::kArea, &Valve26cParams::relay_diaphragm_area_m2},
+      {"relay_k11", D::kSpringRate, &Valve26cParams::relay_k11_n_per_m},
+      {"relay_k12", D::kSpringRate, &Valve26cParams::relay_k12_n_per_m},
+      {"relay_k13", D::kSpringRate, &Valve26cParams::relay_k13_n_per_m},
+      {"relay_kd", D::kSpringRate, &Valve26cParams::relay_kd_n_per_m},
+      {"relay_l11", D::kForce, &Valve26cParams::relay_l11_n, Min::kNonNegative},
+      {"relay_l12", D::kForce, &Valve26cParams::relay_l12_n, Min::kNonNegative},
+      {"relay_l13", D::kForce, &Valve26cParams::relay_l13_n, Min::kNonNegative},
+      {"relay_x0", D::kLength, &Valve26cParams::relay_x0_m},
+      {"relay_xi", D::kLength, &Valve26cParams::relay_xi_m},
+      {"relay_xs", D::kLength, &Valve26cParams::relay_xs_m},
+      {"relay_xe", D::kLength, &Valve26cParams::relay_xe_m},
+      {"relay_supply_diameter", D::kLength, &Valve26cParams::relay_supply_diameter_m},
+      {"relay_exhaust_diameter", D::kLength, &Valve26cParams::relay_exhaust_diameter_m},
+      {"relay_exhaust_orifice", D::kArea, &Valve26cParams::relay_exhaust_orifice_m2},
+      {"cutoff_area_atm_side", D::kArea, &Valve26cParams::cutoff_area_atm_side_m2},
+      {"cutoff_area_pressure_side", D::kArea, &Valve26cParams::cutoff_area_pressure_side_m2},
+      {"cutoff_spring_rate", D::kSpringRate, &Valve26cParams::cutoff_spring_rate_n_per_m},
+      {"cutoff_preload", D::kForce, &Valve26cParams::cutoff_preload_n, Min::kNonNegative},
+      {"cutoff_max_opening", D::kLength, &Valve26cParams::cutoff_max_opening_m},
+      {"cutoff_diameter", D::kLength, &Valve26cParams::cutoff_diameter_m},
+      {"vent_valve_area", D::kArea, &Valve26cParams::vent_valve_area_m2},
+      {"er_vent_area", D::kArea, &Valve26cParams::er_vent_area_m2},
+  };
+  return f;
+}
+
+// Every CcuParams field but air_temperature_k and atmosphere_pa; piston_diameter replaces
+// piston_area_m2.
+const std::vector<CF>& CcuFields() {
+  static const std::vector<CF> f = {
+      {"aux_volume", D::kVolume, &CcuParams::aux_volume_m3},
+      {"emergency_volume", D::kVolume, &CcuParams::emergency_volume_m3},
+      {"qac_volume", D::kVolume, &CcuParams::qac_volume_m3},
+      {"quick_service_volume", D::kVolume, &CcuParams::quick_service_volume_m3},
+      {"bc_clearance_volume", D::kVolume, &CcuParams::bc_clearance_volume_m3},
+      {"piston_diameter", D::kLength, &CcuParams::piston_area_m2, Min::kPositive,
+       Kind::kDiameterToArea},
+      {"piston_travel", D::kLength, &CcuParams::piston_travel_m},
+      {"return_spring_preload", D::kForce, &CcuParams::return_spring_preload_n, Min::kNonNegative},
+      {"return_spring_rate", D::kSpringRate, &CcuParams::return_spring_rate_n_per_m},
+      {"aux_charging_area", D::kArea, &CcuParams::aux_charging_area_m2},
+      {"er_charging_area", D::kArea, &CcuParams::er_charging_area_m2},
+      {"qac_charging_area", D::kArea, &CcuParams::qac_charging_area_m2},
+      {"qac_dissipation_area", D::kArea, &CcuParams::qac_dissipation_area_m2, Min::kNonNegative},
+      {"qac_blowdown_area", D::kArea, &CcuParams::qac_blowdown_area_m2},
+      {"service_area", D::kArea, &CcuParams::service_area_m2},
+      {"release_area", D::kArea, &CcuParams::release_area_m2},
+      {"quick_service_area", D::kArea, &CcuParams::quick_service_area_m2, Min::kNonNegative},
+      {"quick_service_vent_area", D::kArea, &CcuParams::quick_service_vent_area_m2,
+       Min::kNonNegative},
+      {"emergency_aux_area", D::kArea, &CcuParams::emergency_aux_area_m2},
+      {"emergency_er_area", D::kArea, &CcuParams::emergency_er_area_m2},
+      {"vent_valve_area", D::kArea, &CcuParams::vent_valve_area_m2},
+      {"apply_sensitivity", D::kPressure, &CcuParams::apply_sensitivity_pa},
+      {"lap_band", D::kPressure, &CcuParams::lap_band_pa},
+      {"reapply_sensitivity", D::kPressure, &CcuParams::reapply_sensitivity_pa},
+      {"release_sensitivity", D::kPressure, &CcuParams::release_sensitivity_pa},
+      {"emergency_sensitivity", D::kPressure, &CcuParams::emergency_sensitivity_pa},
+      // Kept as gauge by the model (vent_close_gauge_pa): scaled only.
+      {"vent_close_gauge", D::kPressure, &CcuParams::vent_close_gauge_pa, Min::kNonNegative},
+  };
+  return f;
+}
+
+bool EndsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() &&
+         s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+// "service_area" -> "service_diameter"; "" for keys without the alternative.
+std::string DiameterAlternative(const std::string& key, Dimension dim) {
+  if (dim != Dimension::kArea || !EndsWith(key, "_area")) return "";
+  return key.substr(0, key.size() - 5) + "_diameter";
+}
+
+template <typename Params>
+std::vector<std::string> AllowedKeys(const std::vector<Field<Params>>& fields) {
+  std::vector<std::string> keys;
+  for (const auto& f : fields) {
+    keys.emplace_back(f.key);
+    const std::string alt = DiameterAlternative(f.key, f.dim);
+    if (!alt.empty()) keys.push_back(alt);
+  }
+  return keys;
+}
+
+// Raw text of a present scalar key, for messages.
+std::string Raw(const MapReader& r, const std::string& key) {
+  const YAML::Node n = r.Node(key);
+  return n.IsScalar() ? n.Scalar() : std::string("?");
+}
+
+void CheckMin(const MapReader& r, const std::string& key, double v, Min min) {
+  if (min == Min::kPositive && !(v > 0.0)) r.Fail(key, "must be > 0 (got '" + Raw(r, key) + "')");
+  if (min == Min::kNonNegative && !(v >= 0.0))
+    r.Fail(key, "must be >= 0 (got '" + Raw(r, key) + "')");
+}
+
+template <typename Params>
+void ReadFields(const MapReader& r, const std::vector<Field<Params>>& fields, double atmosphere_pa,
+                Params* out) {
+  for (const auto& f : fields) {
+    const std::string key = f.key;
+    const std::string alt = DiameterAlternative(key, f.dim);
+    double v = 0.0;
+    std::string used = key;
+    if (!alt.empty()) {
+      v = r.AreaOrDiameter(key, alt);
+      if (!r.Has(key)) used = alt;
+    } else {
+      v = r.Quantity(key, f.dim);
+    }
+    CheckMin(r, used, v, f.min);
+    if (f.kind == Kind::kGaugeLevel) v += atmosphere_pa;
+    if (f.kind == Kind::kDiameterToArea) v = 0.25 * models::kPi * v * v;
+    out->*f.member = v;
+  }
+}
+
+std::string Psi(double pa) { return FormatNumber(models::PaToPsi(pa)) + " psi"; }
+
+void CheckIntRange(const MapReader& r, const std::string& key, int v, int lo, int hi) {
+  if (v < lo || v > hi)
+    r.Fail(key, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + " (got " +
+                    std::to_string(v) + ")");
+}
+
+}  // namespace
+
+TrainConfig LoadTrain(const std::string& path) {
+  const YAML::Node doc = LoadYamlFile(path);
+  const MapReader root(doc, path, "",
+                       {"name", "simulation", "air", "locomotive", "pipe", "brake_valve", "cars"});
+  TrainConfig cfg;
+  cfg.file = path;
+  cfg.name = root.String("name");
+
+  // simulation
+  const MapReader sim = root.Map("simulation", {"step"});
+  const double step_s = sim.Quantity("step", D::kTime);
+  if (!(step_s > 0.0) || step_s > kMaxStepS)
+    sim.Fail("step", "must be in (0, 10 ms] (got '" + Raw(sim, "step") + "')");
+
+  // air
+  const MapReader air = root.Map("air", {"temperature", "atmosphere"});
+  const double temperature_k = air.Quantity("temperature", D::kTemperature);
+  const double temperature_c = temperature_k - models::kZeroCelsiusK;
+  if (!(temperature_c >= kMinTemperatureC && temperature_c <= kMaxTemperatureC))
+    air.Fail("temperature", "must be in -50..60 degC (got '" + Raw(air, "temperature") + "'" +
+                                (EndsWith(Raw(air, "temperature"), "degC")
+                                     ? std::string()
+                                     : " = " + FormatNumber(temperature_c) + " degC") +
+                                ")");
+  const double atmosphere_pa = air.Quantity("atmosphere", D::kPressure);
+  if (!(atmosphere_pa >= kMinAtmospherePa && atmosphere_pa <= kMaxAtmospherePa))
+    air.Fail("atmosphere",
+             "must be an absolute pressure in 50..110 kPa (got '" + Raw(air, "atmosphere") + "')");
+
+  // locomotive
+  const MapReader loco = root.Map("locomotive", {"pipe_length", "pipe_elements"});
+  cfg.loco_pipe_length_m = loco.Quantity("pipe_length", D::kLength);
+  CheckMin(loco, "pipe_length", cfg.loco_pipe_length_m, Min::kPositive);
+  cfg.loco_elements = loco.Integer("pipe_elements");
+  CheckIntRange(loco, "pipe_elements", cfg.loco_elements, 1, kMaxLocoElements);
+
+  // pipe
+  const MapReader pipe =
+      root.Map("pipe", {"inner_diameter", "elements_per_car", "rear_end", "rear_open_area",
+                        "rear_open_diameter", "stabilisation_alpha", "friction", "leak_per_car"});
+  models::BrakePipeParams& bp = cfg.pipe_template;
+  bp.inner_diameter_m = pipe.Quantity("inner_diameter", D::kLength);
+  if (!(bp.inner_diameter_m > 0.0 && bp.inner_diameter_m <= 0.1))
+    pipe.Fail("inner_diameter",
+              "must be in (0, 100 mm] (got '" + Raw(pipe, "inner_diameter") + "')");
+  const int elements_per_car = pipe.Integer("elements_per_car");
+  CheckIntRange(pipe, "elements_per_car", elements_per_car, 1, kMaxElementsPerCar);
+  const std::string rear = pipe.String("rear_end");
+  const bool rear_given = pipe.Has("rear_open_area") || pipe.Has("rear_open_diameter");
+  if (rear == "closed") {
+    if (rear_given)
+      pipe.Fail(pipe.Has("rear_open_area") ? "rear_open_area" : "rear_open_diameter",
+                "only allowed with rear_end: open");
+    bp.rear_open_area_m2 = 0.0;
+  } else if (rear == "open") {
+    bp.rear_open_area_m2 = pipe.AreaOrDiameter("rear_open_area", "rear_open_diameter");
+    CheckMin(pipe, pipe.Has("rear_open_area") ? "rear_open_area" : "rear_open_diameter",
+             bp.rear_open_area_m2, Min::kPositive);
+  } else {
+    pipe.Fail("rear_end", "must be 'closed' or 'open' (got '" + rear + "')");
+  }
+  bp.stabilisation_alpha = pipe.Number("stabilisation_alpha");
+  if (!(bp.stabilisation_alpha >= 0.0 && bp.stabilisation_alpha <= 1.0))
+    pipe.Fail("stabilisation_alpha",
+              "must be in 0..1 (got '" + Raw(pipe, "stabilisation_alpha") + "')");
+  {
+    const YAML::Node fr = pipe.Node("friction");
+    const std::string fr_path = pipe.KeyPath("friction");
+    if (!fr.IsSequence() || fr.size() != 3)
+      pipe.Fail("friction",
+                "must be a list of exactly 3 ranges (laminar, transition, turbulent), each "
+                "{re_upper, a, b}");
+    for (std::size_t i = 0; i < 3; ++i) {
+      const MapReader r(fr[i], path, IndexPath(fr_path, i), {"re_upper", "a", "b"});
+      models::FrictionRange& range = bp.friction[i];
+      range.re_upper = r.Number("re_upper");
+      range.a = r.Number("a");
+      range.b = r.Number("b");
+      if (!(range.re_upper > 0.0)) r.Fail("re_upper", "must be > 0");
+      if (i > 0 && !(range.re_upper > bp.friction[i - 1].re_upper))
+        r.Fail("re_upper", "must exceed the previous range's re_upper (" +
+                               FormatNumber(bp.friction[i - 1].re_upper) + ")");
+      if (!(range.a > 0.0)) r.Fail("a", "must be > 0");
+    }
+  }
+  bp.friction_enabled = true;
+  bp.air_temperature_k = temperature_k;
+  bp.viscosity_pa_s = models::AirViscosityPaS(temperature_k);
+  bp.atmosphere_pa = atmosphere_pa;
+
+  // brake_valve (needed before the leak: a leak rate is relative to the feed pressure)
+  const MapReader bv = root.Map("brake_valve", AllowedKeys(ValveFields()));
+  models::Valve26cParams& v = cfg.air_brake.valve;
+  v.air_temperature_k = temperature_k;
+  v.atmosphere_pa = atmosphere_pa;
+  ReadFields(bv, ValveFields(), atmosphere_pa, &v);
+  if (!(v.feed_valve_pa < v.main_reservoir_pa))
+    bv.Fail("feed_valve", "must be below main_reservoir (" + Raw(bv, "main_reservoir") + ")");
+  if (!(v.full_service_reduction_pa > v.minimum_reduction_pa))
+    bv.Fail("full_service_reduction",
+            "must exceed minimum_reduction (" + Raw(bv, "minimum_reduction") + ")");
+  if (!(v.full_service_reduction_pa < v.feed_valve_pa - atmosphere_pa))
+    bv.Fail("full_service_reduction",
+            "must be below the feed valve gauge pressure (" + Raw(bv, "feed_valve") + ")");
+  if (v.reg_max_opening_m > v.reg_seat_radius_m)
+    bv.Fail("reg_max_opening",
+            "must not exceed reg_seat_radius (" + Raw(bv, "reg_seat_radius") + ")");
+  if (!(v.relay_xs_m > v.relay_x0_m))
+    bv.Fail("relay_xs", "must exceed relay_x0 (" + Raw(bv, "relay_x0") + ")");
+  if (!(v.relay_xe_m > v.relay_xi_m))
+    bv.Fail("relay_xe", "must exceed relay_xi (" + Raw(bv, "relay_xi") + ")");
+  if (v.relay_l11_n < v.relay_l12_n)
+    bv.Fail("relay_l11", "must be >= relay_l12 (" + Raw(bv, "relay_l12") +
+                             ") (ordering of the relay thresholds, paper eq 41)");
+
+  // leak_per_car
+  {
+    const MapReader leak = pipe.Map("leak_per_car", {"mode", "rate", "area", "diameter"});
+    const std::string mode = leak.String("mode");
+    auto forbid = [&leak, &mode](const char* key) {
+      if (leak.Has(key)) leak.Fail(key, "not allowed with mode: " + mode);
+    };
+    cfg.leak_fraction_per_s = 0.0;
+    cfg.leak_area_per_car_m2 = 0.0;
+    if (mode == "none") {
+      forbid("rate");
+      forbid("area");
+      forbid("diameter");
+    } else if (mode == "rate") {
+      forbid("area");
+      forbid("diameter");
+      const double rate = leak.Quantity("rate", D::kPressureRate);
+      CheckMin(leak, "rate", rate, Min::kNonNegative);
+      // Fraction of the element's mass per second: dp/dt = -fraction * p, so an isolated pipe
+      // at the feed valve pressure loses `rate`.
+      cfg.leak_fraction_per_s = rate / v.feed_valve_pa;
+    } else if (mode == "orifice") {
+      forbid("rate");
+      cfg.leak_area_per_car_m2 = leak.AreaOrDiameter("area", "diameter");
+      CheckMin(leak, leak.Has("area") ? "area" : "diameter", cfg.leak_area_per_car_m2,
+               Min::kNonNegative);
+    } else {
+      leak.Fail("mode", "must be one of none, rate, orifice (got '" + mode + "')");
+    }
+  }
+
+  // cars
+  const MapReader cars = root.Map("cars", {"count", "length", "ccu"});
+  const int num_cars = cars.Integer("count");
+  CheckIntRange(cars, "count", num_cars, 1, kMaxCars);
+  cfg.car_length_m = cars.Quantity("length", D::kLength);
+  if (!(cfg.car_length_m > 0.0 && cfg.car_length_m <= 100.0))
+    cars.Fail("length", "must be in (0, 100 m] (got '" + Raw(cars, "length") + "')");
+  const MapReader ccu = cars.Map("ccu", AllowedKeys(CcuFields()));
+  models::CcuParams& c = cfg.car_template;
+  c.air_temperature_k = temperature_k;
+  c.atmosphere_pa = atmosphere_pa;
+  ReadFields(ccu, CcuFields(), atmosphere_pa, &c);
+  if (!(c.lap_band_pa < c.reapply_sensitivity_pa))
+    ccu.Fail("lap_band", "must be below reapply_sensitivity (" + Raw(ccu, "reapply_sensitivity") +
+                             ") (apply/lap hysteresis)");
+  if (c.reapply_sensitivity_pa > c.apply_sensitivity_pa)
+    ccu.Fail("reapply_sensitivity",
+             "must not exceed apply_sensitivity (" + Raw(ccu, "apply_sensitivity") + ")");
+  if (!(c.emergency_sensitivity_pa > c.apply_sensitivity_pa))
+    ccu.Fail("emergency_sensitivity",
+             "must exceed apply_sensitivity (" + Raw(ccu, "apply_sensitivity") + ")");
+  if (!(c.vent_close_gauge_pa < v.feed_valve_pa - atmosphere_pa))
+    ccu.Fail("vent_close_gauge", "must be below the feed valve gauge pressure (" +
+                                     Psi(v.feed_valve_pa - atmosphere_pa) + ")");
+
+  cfg.air_brake.step_s = step_s;
+  cfg.num_cars = num_cars;
+  cfg.elements_per_car = elements_per_car;
+  ResizeTrain(&cfg, num_cars, elements_per_car);
+
+  // Nothing the models would refuse leaves the loader.
+  try {
+    const models::AirBrakeSystem sys(cfg.air_brake);
+    (void)sys;
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(path, "(model)", e.what());
+  }
+  return cfg;
+}
+
+void ResizeTrain(TrainConfig* cfg, int num_cars, int elements_per_car) {
+  if (cfg == nullptr) throw std::invalid_argument("ResizeTrain: cfg is null");
+  if (num_cars < 1 || num_cars > kMaxCars)
+    throw ConfigError(cfg->file, "cars.count",
+                      "must be in 1..1000 (got " + std::to_string(num_cars) + ")");
+  if (elements_per_car < 1 || elements_per_car > kMaxElementsPerCar)
+    throw ConfigError(cfg->file, "pipe.elements_per_car",
+                      "must be in 1..64 (got " + std::to_string(elements_per_car) + ")");
+  cfg->num_cars = num_cars;
+  cfg->elements_per_car = elements_per_car;
+
+  models::AirBrakeParams& ab = cfg->air_brake;
+  ab.pipe = cfg->pipe_template;
+  ab.pipe.element_length_m = models::TrainElementLengths(
+      cfg->loco_pipe_length_m, cfg->loco_elements, num_cars, cfg->car_length_m, elements_per_car);
+  const std::size_t loco = static_cast<std::size_t>(cfg->loco_elements);
+  const std::size_t ne = ab.pipe.element_length_m.size();
+  // The locomotive's elements do not leak; each car's leak is spread over its elements.
+  ab.pipe.leak_fraction_per_s.assign(ne, 0.0);
+  ab.pipe.leak_area_m2.assign(ne, 0.0);
+  for (std::size_t e = loco; e < ne; ++e) {
+    ab.pipe.leak_fraction_per_s[e] = cfg->leak_fraction_per_s;
+    ab.pipe.leak_area_m2[e] = cfg->leak_area_per_car_m2 / elements_per_car;
+  }
+  ab.cars.assign(static_cast<std::size_t>(num_cars), cfg->car_template);
+  ab.car_node.resize(static_cast<std::size_t>(num_cars));
+  for (int i = 0; i < num_cars; ++i)
+    ab.car_node[static_cast<std::size_t>(i)] = cfg->loco_elements + (i + 1) * elements_per_car;
+}
+
+}  // namespace brake_hil::config

@@ -1,0 +1,205 @@
+# One locomotive and a single loaded 60-ft freight car on a 90 psi brake pipe (the same
+# equipment as freight-100.yaml; single-car tests).
+# Format: config/README.md. Quantities are "NUMBER UNIT"; pressure levels are gauge, pressure
+# differences (reductions, sensitivities, bands) are differences.
+name: single-car
+
+simulation:
+  # 1 ms: the model's fixed step (models::AirBrakeSystem accepts up to 10 ms)
+  step: 1 ms
+
+air:
+  # assumed: a cool day; close to the mean annual temperature of much of North America
+  temperature: 10 degC
+  # ISO 2533 standard atmosphere at sea level (absolute)
+  atmosphere: 101.325 kPa
+
+locomotive:
+  # SD40-2: 68 ft 10 in (~21 m) over couplers, rounded up to 22 m of pipe head to rear hose
+  pipe_length: 22 m
+  # one element: the locomotive's pipe is short next to the train
+  pipe_elements: 1
+
+pipe:
+  # AAR standard 1-1/4 in brake pipe; 1.25 in is the nominal inside diameter we use
+  inner_diameter: 1.25 in
+  # one linear element per car (coarse mesh, one node per car branch)
+  elements_per_car: 1
+  # rear angle cock closed (normal train)
+  rear_end: closed
+  # Artificial diffusion nu = alpha c h / 2 (models/brake_pipe/brake_pipe.cc). Measured: at
+  # 0.1 the collocated Galerkin scheme's odd/even (checkerboard) mode survives a vent at a node
+  # and the emergency runs down the coarse mesh at ~2c through every other car; 0.3 is the
+  # smallest value tried (0.1, 0.2, 0.3) with a clean front; it moves the half-amplitude
+  # front by < 2 % (tests/models/brake_pipe_test.cc).
+  stabilisation_alpha: 0.3
+  # Wall friction f = a Re^b per range (paper eq 22), valid below re_upper:
+  friction:
+    # laminar: Hagen-Poiseuille f = 64 / Re
+    - {re_upper: 2000, a: 64, b: -1}
+    # transition: power law joining 64/2000 = 0.0320 at Re 2000 and Blasius 0.0398 at Re 4000;
+    # b = ln(0.0398 / 0.0320) / ln 2 rounded to 0.3141, a = 0.032 / 2000^b (continuous at
+    # 2000, within 0.01 % at 4000)
+    - {re_upper: 4000, a: 0.0029396, b: 0.3141}
+    # turbulent: Blasius f = 0.3164 Re^-0.25 (valid to ~1e5, used beyond); 1e8 = no upper limit
+    # (the last range applies above re_upper anyway)
+    - {re_upper: 1.0e8, a: 0.3164, b: -0.25}
+  # assumed: a tight train (no leakage); the FRA (49 CFR 232) leakage test allows up to
+  # 5 psi/min for a whole train
+  leak_per_car:
+    mode: none
+
+# 26C automatic brake valve. Its internal geometry is not published in the paper: every
+# geometric value is assumed and chosen for the behaviour stated beside it.
+brake_valve:
+  # typical compressor governor cut-out 130-140 psi
+  main_reservoir: 140 psi
+  # standard freight brake pipe pressure
+  feed_valve: 90 psi
+  # 26C minimum reduction: 6-8 psi
+  minimum_reduction: 7 psi
+  # conventional full-service reduction from a 90 psi pipe (90 -> 64 psi)
+  full_service_reduction: 26 psi
+  # assumed: equalizing reservoir volume
+  er_volume: 1300 in3
+  # Regulating valve (ER charge/discharge). assumed, chosen so that the valve is fully open
+  # (1 mm) at 20 cm2 * 34.5 kPa / 69 N/mm, i.e. 5 psi of ER error, and throttles below that.
+  reg_diaphragm_area: 20 cm2
+  # assumed (see reg_diaphragm_area)
+  reg_spring_rate: 69 N/mm
+  # assumed (see reg_diaphragm_area)
+  reg_max_opening: 1 mm
+  # assumed: 45 deg seat; at 1 mm open the seat passes 15.7 mm2 (eq 45)
+  reg_seat_radius: 3 mm
+  # assumed: at 1 mm open the curtain passes 12.6 mm2 (eq 47)
+  reg_seat_inner_diameter: 4 mm
+  # assumed: charging orifice in series with the seat; sets the ER recharge rate
+  reg_supply_orifice: 15 mm2
+  # assumed: exhaust orifice in series with the seat; sets the ER service reduction rate
+  reg_exhaust_orifice: 5.5 mm2
+  # Relay valve. assumed, chosen so that (eq 41) the supply valve opens at D_P = P_eq - P_13
+  # of ~1.8 kPa (0.26 psi) and is full open (1.5 mm) at ~15 kPa (2.2 psi); the exhaust starts
+  # at ~-1.1 kPa and is full open at ~-14.4 kPa.
+  relay_diaphragm_area: 45 cm2
+  # assumed (see relay_diaphragm_area)
+  relay_k11: 10 N/mm
+  # assumed (see relay_diaphragm_area)
+  relay_k12: 10 N/mm
+  # assumed (see relay_diaphragm_area)
+  relay_k13: 10 N/mm
+  # assumed (see relay_diaphragm_area)
+  relay_kd: 20 N/mm
+  # assumed (see relay_diaphragm_area); must be >= relay_l12
+  relay_l11: 5 N
+  # assumed (see relay_diaphragm_area)
+  relay_l12: 2 N
+  # assumed (see relay_diaphragm_area)
+  relay_l13: 3 N
+  # assumed: rod-to-supply gap (see relay_diaphragm_area)
+  relay_x0: 0.1 mm
+  # assumed: free travel to the exhaust valve (see relay_diaphragm_area)
+  relay_xi: 0.1 mm
+  # assumed: supply stop; full supply curtain pi * 20 mm * 1.5 mm = 94 mm2 (eq 61)
+  relay_xs: 1.6 mm
+  # assumed: exhaust stop; full exhaust curtain pi * 20 mm * 1.5 mm = 94 mm2 (eq 69)
+  relay_xe: 1.6 mm
+  # assumed (see relay_xs)
+  relay_supply_diameter: 20 mm
+  # assumed (see relay_xe)
+  relay_exhaust_diameter: 20 mm
+  # assumed: choke in series with the exhaust curtain; sets the pipe's service reduction rate
+  relay_exhaust_orifice: 40 mm2
+  # Brake pipe cut-off valve. assumed, chosen so that (eq 43) it starts to open at
+  # P_13 = (P_a * 10 cm2 + 20 N) / 10 cm2 = 20 kPa (2.9 psi) gauge and is fully open at
+  # 20 + 20 N/mm * 3 mm / 10 cm2 = 80 kPa (11.6 psi) gauge.
+  cutoff_area_atm_side: 10 cm2
+  # assumed (see cutoff_area_atm_side)
+  cutoff_area_pressure_side: 10 cm2
+  # assumed (see cutoff_area_atm_side)
+  cutoff_spring_rate: 20 N/mm
+  # assumed (see cutoff_area_atm_side)
+  cutoff_preload: 20 N
+  # assumed: full opening pi * 30 mm * 3 mm = 283 mm2, larger than the relay's 94 mm2
+  cutoff_max_opening: 3 mm
+  # assumed (see cutoff_max_opening)
+  cutoff_diameter: 30 mm
+  # assumed: emergency vent at the head, ~25 mm bore
+  vent_valve_area: 500 mm2
+  # assumed: ER vented in emergency much faster than at the service rate
+  er_vent_area: 20 mm2
+
+cars:
+  # one car
+  count: 1
+  # a 60-ft car (coupled length)
+  length: 60 ft
+  # ABD/ABDW-style car control unit (models/ccu). Valve internals are not published: values
+  # marked assumed are chosen for the behaviour stated.
+  ccu:
+    # standard AB-type two-compartment freight reservoir: 2500 in3 auxiliary
+    aux_volume: 2500 in3
+    # The standard AB-type reservoir has 3500 in3 emergency; with it aux + emergency + cylinder
+    # equalise here at 77.3 psig in emergency. assumed: 3000 in3, which gives ~76 psig,
+    # inside the 74-77 psig expected of a 90 psi train.
+    emergency_volume: 3000 in3
+    # assumed: quick-action (emergency piston) chamber
+    qac_volume: 60 in3
+    # assumed: quick-service bulb. Bounded local draw: 10 in3 of pipe air per application, a
+    # ~1 psi local dip on a 60-ft car's 885 in3 of pipe. 20 in3 made the serial quick-service
+    # wave strong enough to reflect off the closed rear and release cars on a minimum reduction.
+    quick_service_volume: 10 in3
+    # assumed: cylinder, pipe bracket and piping volume at zero piston travel
+    bc_clearance_volume: 150 in3
+    # 10 in freight cylinder (78.5 in2). With 9 in travel the cylinder holds 150 + 707 =
+    # 857 in3, so the 2500 in3 aux equalises with it at 64 psig after a 26 psi reduction
+    # (mass balance in absolute pressure: 2500 * 26 + 14.7 * 150 = 857 * (64 + 14.7)), the
+    # conventional 90 -> 64 psi full-service equalisation. Incremental ratio once the piston is
+    # out: 2500 / 857 = 2.9 psi of cylinder per psi of aux.
+    piston_diameter: 10 in
+    # AAR freight nominal piston travel 7-9 in (upper end)
+    piston_travel: 9 in
+    # assumed: piston starts moving at 300 lbf / 78.5 in2 = 3.8 psi
+    return_spring_preload: 300 lbf
+    # assumed: full travel reached at (300 + 30 * 9) lbf / 78.5 in2 = 7.3 psi
+    return_spring_rate: 30 lbf/in
+    # assumed: aux charging choke (sets the reservoir charging time)
+    aux_charging_area: 2.3 mm2
+    # assumed: emergency reservoir charging choke
+    er_charging_area: 3 mm2
+    # assumed: quick-action chamber charging choke, sized (with emergency_sensitivity) so the
+    # QAC follows a service-rate fall, including the doubled front at the closed rear end, and
+    # cannot follow the collapse behind a vented car
+    qac_charging_area: 3 mm2
+    # assumed: QAC dissipation (keeps a service rate from tripping emergency)
+    qac_dissipation_area: 0.5 mm2
+    # assumed: QAC blowdown in emergency (vent valve timer)
+    qac_blowdown_area: 0.3 mm2
+    # assumed: aux -> cylinder service port
+    service_area: 20 mm2
+    # assumed: cylinder exhaust (direct release, retainer in exhaust)
+    release_area: 8 mm2
+    # assumed: pipe -> quick-service volume; fills the bulb in ~0.1 s
+    quick_service_area: 5 mm2
+    # assumed: quick-service volume vent
+    quick_service_vent_area: 0.5 mm2
+    # assumed: aux -> cylinder in emergency
+    emergency_aux_area: 30 mm2
+    # assumed: emergency reservoir -> cylinder in emergency
+    emergency_er_area: 30 mm2
+    # assumed: car vent valve (~20 mm bore) propagating the emergency
+    vent_valve_area: 300 mm2
+    # assumed: aux over pipe that starts a service application
+    apply_sensitivity: 1.0 psi
+    # assumed: service lap band (must be below reapply_sensitivity)
+    lap_band: 0.1 psi
+    # assumed: aux over pipe that moves lap back to apply (<= apply_sensitivity)
+    reapply_sensitivity: 0.3 psi
+    # assumed: pipe over aux that releases (ABD direct release needs ~1.5-2 psi; 2 psi keeps
+    # the pipe's pressure waves from releasing cars on a minimum reduction)
+    release_sensitivity: 2.0 psi
+    # assumed: QAC over pipe that trips the emergency piston. At 3 psi the doubled service front
+    # at the closed rear end tripped the last car; at 8 psi a full service trips no car and the
+    # emergency still runs the 100-car train in 6.8 s (1 or 8 elements per car).
+    emergency_sensitivity: 8 psi
+    # assumed: vent valve closes when the QAC has blown down to 2 psi gauge
+    vent_close_gauge: 2 psi

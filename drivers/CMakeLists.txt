@@ -1,0 +1,1 @@
+# CAN and LCM edges (issue 3). Nothing here yet.

@@ -1,0 +1,130 @@
+#include "models/air_brake/air_brake_system.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace brake_hil::models {
+namespace {
+constexpr int kCcuStates = 5;
+}  // namespace
+
+AirBrakeSystem::AirBrakeSystem(const AirBrakeParams& params, double t0_s)
+    : pipe_(params.pipe), valve_(params.valve), car_node_(params.car_node) {
+  if (params.cars.empty()) throw std::invalid_argument("AirBrakeParams: at least one car");
+  if (params.cars.size() != params.car_node.size())
+    throw std::invalid_argument("AirBrakeParams: cars and car_node differ in size");
+  if (!(params.step_s > 0.0) || params.step_s > 0.01)
+    throw std::invalid_argument("AirBrakeParams: step_s must be in (0, 0.01] s");
+  n_ = pipe_.num_nodes();
+  for (size_t i = 0; i < car_node_.size(); ++i) {
+    if (car_node_[i] < 0 || car_node_[i] >= n_)
+      throw std::invalid_argument("AirBrakeParams: car_node[" + std::to_string(i) +
+                                  "] outside the pipe");
+  }
+  ccus_.reserve(params.cars.size());
+  for (const auto& c : params.cars) ccus_.emplace_back(c);
+  discrete_.assign(params.cars.size(), CcuDiscreteState{});
+  dt_s_ = params.step_s;
+  t0_s_ = t0_s;
+  const int size = 2 * n_ + 1 + kCcuStates * static_cast<int>(ccus_.size());
+  x_.setZero(size);
+  x1_.setZero(size);
+  k_.setZero(size);
+  node_outflow_kg_s_.assign(static_cast<size_t>(n_), 0.0);
+  ws_ = pipe_.MakeWorkspace();
+  SetCharged();
+}
+
+void AirBrakeSystem::SetCharged() {
+  const double bp = valve_.params().feed_valve_pa;
+  for (int i = 0; i < n_; ++i) {
+    x_[i] = bp;
+    x_[n_ + i] = 0.0;
+  }
+  x_[2 * n_] = bp;
+  for (int c = 0; c < num_cars(); ++c) {
+    const CcuState s = ccus_[c].Charged(bp);
+    double* y = x_.data() + 2 * n_ + 1 + kCcuStates * c;
+    y[0] = s.aux_pa;
+    y[1] = s.er_pa;
+    y[2] = s.bc_pa;
+    y[3] = s.qac_pa;
+    y[4] = s.qs_pa;
+    discrete_[c] = CcuDiscreteState{};
+  }
+  handle_ = HandleCommand{};
+  step_count_ = 0;
+}
+
+CcuState AirBrakeSystem::car_state(int car) const {
+  const double* y = x_.data() + 2 * n_ + 1 + kCcuStates * car;
+  return CcuState{y[0], y[1], y[2], y[3], y[4]};
+}
+
+Valve26cOutputs AirBrakeSystem::ValveOutputs() const noexcept {
+  Valve26cOutputs out;
+  valve_.Calc(Valve26cState{x_[2 * n_]}, handle_, x_[0], &out);
+  return out;
+}
+
+double AirBrakeSystem::TotalMassKg() const noexcept {
+  double m = pipe_.TotalMassKg(x_.data());
+  m += x_[2 * n_] * valve_.params().er_volume_m3 /
+       (287.05 * valve_.params().air_temperature_k);
+  for (int c = 0; c < num_cars(); ++c) m += ccus_[c].TotalMassKg(car_state(c));
+  return m;
+}
+
+void AirBrakeSystem::Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot) noexcept {
+  // CAUTION: real-time path; no allocation.
+  const double* p = x.data();
+  double* f = xdot->data();
+  valve_.Calc(Valve26cState{x[2 * n_]}, handle_, p[0], &valve_out_);
+  f[2 * n_] = valve_out_.er_dot_pa_per_s;
+  for (int i = 0; i < n_; ++i) node_outflow_kg_s_[i] = 0.0;
+  CcuRates r;
+  const int nc = num_cars();
+  for (int c = 0; c < nc; ++c) {
+    const int off = 2 * n_ + 1 + kCcuStates * c;
+    const CcuState s{x[off], x[off + 1], x[off + 2], x[off + 3], x[off + 4]};
+    const int node = car_node_[c];
+    ccus_[c].CalcRates(s, discrete_[c], p[node], &r);
+    f[off] = r.aux_dot;
+    f[off + 1] = r.er_dot;
+    f[off + 2] = r.bc_dot;
+    f[off + 3] = r.qac_dot;
+    f[off + 4] = r.qs_dot;
+    node_outflow_kg_s_[node] += r.pipe_outflow_kg_s;
+  }
+  pipe_.CalcDerivatives(p, p + n_, valve_out_.pipe_inflow_kg_s, node_outflow_kg_s_.data(), f,
+                        f + n_, &ws_);
+}
+
+StepStatus AirBrakeSystem::Step() noexcept {
+  // 1. Discrete update from the state at t_k.
+  const int nc = num_cars();
+  for (int c = 0; c < nc; ++c) {
+    const int off = 2 * n_ + 1 + kCcuStates * c;
+    const CcuState s{x_[off], x_[off + 1], x_[off + 2], x_[off + 3], x_[off + 4]};
+    ccus_[c].UpdateDiscrete(s, x_[car_node_[c]], &discrete_[c]);
+  }
+  // 2. SSP-RK3 (Shu & Osher 1988). noalias(): no temporaries, no allocation.
+  const double h = dt_s_;
+  Derivatives(x_, &k_);
+  x1_.noalias() = x_ + h * k_;
+  Derivatives(x1_, &k_);
+  x1_ = 0.75 * x_ + 0.25 * (x1_ + h * k_);
+  Derivatives(x1_, &k_);
+  x_ = (1.0 / 3.0) * x_ + (2.0 / 3.0) * (x1_ + h * k_);
+  // The end values of q are algebraic (boundary conditions, never integrated); store the last
+  // stage's values so that the state vector reads sensibly.
+  x_[n_] = pipe_.HeadQ(valve_out_.pipe_inflow_kg_s);
+  x_[2 * n_ - 1] = pipe_.RearQ(x_[n_ - 1]);
+  ++step_count_;
+  // 3. Health check: one pass.
+  const double s = x_.sum();
+  return std::isfinite(s) ? StepStatus::kOk : StepStatus::kNonFinite;
+}
+
+}  // namespace brake_hil::models

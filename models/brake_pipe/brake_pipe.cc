@@ -1,0 +1,265 @@
+#include "models/brake_pipe/brake_pipe.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "models/common/orifice.h"
+#include "models/common/units.h"
+
+namespace brake_hil::models {
+namespace {
+
+void Require(bool ok, const std::string& what) {
+  if (!ok) throw std::invalid_argument("BrakePipeParams: " + what);
+}
+
+}  // namespace
+
+std::vector<double> TrainElementLengths(double loco_length_m, int loco_elements, int num_cars,
+                                        double car_length_m, int elements_per_car) {
+  std::vector<double> h;
+  h.reserve(static_cast<size_t>(loco_elements + num_cars * elements_per_car));
+  for (int i = 0; i < loco_elements; ++i) h.push_back(loco_length_m / loco_elements);
+  for (int c = 0; c < num_cars; ++c)
+    for (int k = 0; k < elements_per_car; ++k) h.push_back(car_length_m / elements_per_car);
+  return h;
+}
+
+void BrakePipe::Tridiagonal::Factor(const std::vector<double>& d, const std::vector<double>& e) {
+  const size_t n = d.size();
+  inv_pivot.assign(n, 0.0);
+  upper.assign(n, 0.0);
+  lower.assign(n, 0.0);
+  if (n == 0) return;
+  double pivot = d[0];
+  inv_pivot[0] = 1.0 / pivot;
+  for (size_t i = 0; i + 1 < n; ++i) {
+    upper[i] = e[i] * inv_pivot[i];
+    pivot = d[i + 1] - e[i] * upper[i];
+    inv_pivot[i + 1] = 1.0 / pivot;
+    lower[i + 1] = e[i] * inv_pivot[i + 1];  // pre-scaled: one FMA on the recurrence chain
+  }
+}
+
+// Forward and back substitution of two pre-factored systems at once: A (size n, on x) and B
+// (size n - 2, on y + 1, i.e. the interior rows). The recurrences are latency-bound; running
+// the two independent chains in one loop lets the CPU overlap them.
+void BrakePipe::SolveBoth(double* x, double* y) const noexcept {
+  const Tridiagonal& a = m_full_;
+  const Tridiagonal& b = m_interior_;
+  const int n = static_cast<int>(a.inv_pivot.size());
+  const int m = static_cast<int>(b.inv_pivot.size());  // n - 2
+  double* yi = y + 1;
+  x[0] *= a.inv_pivot[0];
+  if (m > 0) yi[0] *= b.inv_pivot[0];
+  int i = 1;
+  for (; i < m; ++i) {
+    x[i] = x[i] * a.inv_pivot[i] - a.lower[i] * x[i - 1];
+    yi[i] = yi[i] * b.inv_pivot[i] - b.lower[i] * yi[i - 1];
+  }
+  for (; i < n; ++i) x[i] = x[i] * a.inv_pivot[i] - a.lower[i] * x[i - 1];
+  int k = n - 2;
+  for (; k >= m - 1 && k >= 0; --k) x[k] -= a.upper[k] * x[k + 1];
+  for (; k >= 0; --k) {
+    x[k] -= a.upper[k] * x[k + 1];
+    yi[k] -= b.upper[k] * yi[k + 1];
+  }
+}
+
+BrakePipe::BrakePipe(const BrakePipeParams& params) : params_(params) {
+  const auto& h = params_.element_length_m;
+  Require(h.size() >= 2, "element_length_m needs at least 2 elements (got " +
+                             std::to_string(h.size()) + ")");
+  for (double he : h) Require(he > 0.0 && std::isfinite(he), "element lengths must be > 0");
+  Require(params_.inner_diameter_m > 0.0, "inner_diameter_m must be > 0");
+  Require(params_.air_temperature_k > 150.0 && params_.air_temperature_k < 400.0,
+          "air_temperature_k out of range (150, 400) K");
+  Require(params_.viscosity_pa_s > 0.0, "viscosity_pa_s must be > 0");
+  Require(params_.stabilisation_alpha >= 0.0, "stabilisation_alpha must be >= 0");
+  Require(params_.rear_open_area_m2 >= 0.0, "rear_open_area_m2 must be >= 0");
+  const size_t ne = h.size();
+  Require(params_.leak_fraction_per_s.empty() || params_.leak_fraction_per_s.size() == ne,
+          "leak_fraction_per_s must be empty or one per element");
+  Require(params_.leak_area_m2.empty() || params_.leak_area_m2.size() == ne,
+          "leak_area_m2 must be empty or one per element");
+
+  num_nodes_ = static_cast<int>(ne) + 1;
+  area_m2_ = 0.25 * kPi * params_.inner_diameter_m * params_.inner_diameter_m;
+  rt_ = kGasConstantAirJPerKgK * params_.air_temperature_k;
+  wave_speed_m_per_s_ = std::sqrt(rt_);
+  // Re = rho |u| d / mu with rho u = q / RT (eq 11).
+  re_per_q_ = params_.inner_diameter_m / (rt_ * params_.viscosity_pa_s);
+  // Eqs 20-21: F_S = tau pi d, tau = f rho u|u| / 8; per unit volume F_S / A = f rho u|u|/(2d);
+  // in the q equation (times RT): f q|q| / (2 d p).
+  friction_per_fq2_ = 1.0 / (2.0 * params_.inner_diameter_m);
+
+  node_x_m_.assign(static_cast<size_t>(num_nodes_), 0.0);
+  for (size_t e = 0; e < ne; ++e) node_x_m_[e + 1] = node_x_m_[e] + h[e];
+
+  // Consistent mass matrix of linear elements, per unit area: h/6 [2 1; 1 2] (eq 16, M_pp and
+  // M_qq are identical and constant because the unknowns are p and q = p u).
+  std::vector<double> d(static_cast<size_t>(num_nodes_), 0.0), off(ne, 0.0);
+  for (size_t e = 0; e < ne; ++e) {
+    d[e] += h[e] / 3.0;
+    d[e + 1] += h[e] / 3.0;
+    off[e] = h[e] / 6.0;
+  }
+  m_full_.Factor(d, off);
+  std::vector<double> d_int(d.begin() + 1, d.end() - 1);
+  std::vector<double> off_int(off.begin() + 1, off.end() - 1);
+  m_interior_.Factor(d_int, off_int);
+
+  diffusion_per_h_.resize(ne);
+  for (size_t e = 0; e < ne; ++e)
+    diffusion_per_h_[e] = params_.stabilisation_alpha * wave_speed_m_per_s_ * 0.5;  // nu/h
+
+  leak_fraction_per_s_ = params_.leak_fraction_per_s;
+  leak_area_m2_ = params_.leak_area_m2;
+  if (leak_fraction_per_s_.empty()) leak_fraction_per_s_.assign(ne, 0.0);
+  if (leak_area_m2_.empty()) leak_area_m2_.assign(ne, 0.0);
+  for (size_t e = 0; e < ne; ++e) {
+    Require(leak_fraction_per_s_[e] >= 0.0 && leak_area_m2_[e] >= 0.0, "leaks must be >= 0");
+    if (leak_fraction_per_s_[e] > 0.0 || leak_area_m2_[e] > 0.0) has_leak_ = true;
+  }
+  for (size_t r = 0; r < params_.friction.size(); ++r) {
+    Require(params_.friction[r].a > 0.0, "friction range a must be > 0");
+    if (r > 0) Require(params_.friction[r].re_upper > params_.friction[r - 1].re_upper,
+                       "friction ranges must have increasing re_upper");
+  }
+}
+
+BrakePipe::Workspace BrakePipe::MakeWorkspace() const {
+  Workspace ws;
+  ws.q.setZero(num_nodes_);
+  ws.flux.setZero(num_nodes_);
+  ws.rhs_p.setZero(num_nodes_);
+  ws.rhs_q.setZero(num_nodes_);
+  ws.inv_p.setZero(num_nodes_);
+  return ws;
+}
+
+double BrakePipe::RearQ(double rear_p_pa) const noexcept {
+  if (params_.rear_open_area_m2 <= 0.0) return 0.0;
+  return rt_ * OrificeMassFlow(params_.rear_open_area_m2, rear_p_pa, params_.atmosphere_pa, 1.0 / rt_) /
+         area_m2_;
+}
+
+double BrakePipe::FrictionFactor(double re) const noexcept {
+  const auto& fr = params_.friction;
+  const FrictionRange* r = &fr[2];
+  if (re < fr[0].re_upper) {
+    r = &fr[0];
+  } else if (re < fr[1].re_upper) {
+    r = &fr[1];
+  }
+  // Fast paths for the classical exponents (laminar 64/Re, Blasius 0.316 Re^-1/4).
+  if (r->b == -1.0) return r->a / re;
+  if (r->b == -0.25) return r->a / std::sqrt(std::sqrt(re));
+  return r->a * std::pow(re, r->b);
+}
+
+double BrakePipe::TotalMassKg(const double* p) const noexcept {
+  double integral = 0.0;
+  const auto& h = params_.element_length_m;
+  for (int e = 0; e + 1 < num_nodes_; ++e) integral += 0.5 * h[e] * (p[e] + p[e + 1]);
+  return integral * area_m2_ / rt_;
+}
+
+double BrakePipe::LeakMassFlowKgS(const double* p) const noexcept {
+  if (!has_leak_) return 0.0;
+  double m = 0.0;
+  const auto& h = params_.element_length_m;
+  for (int e = 0; e + 1 < num_nodes_; ++e) {
+    const double p_avg = 0.5 * (p[e] + p[e + 1]);
+    m += leak_fraction_per_s_[e] * area_m2_ * h[e] * p_avg / rt_ +
+         OrificeMassFlow(leak_area_m2_[e], p_avg, params_.atmosphere_pa, 1.0 / rt_);
+  }
+  return m;
+}
+
+void BrakePipe::CalcDerivatives(const double* p, const double* q_state, double head_inflow_kg_s,
+                                const double* node_outflow_kg_s, double* pdot, double* qdot,
+                                Workspace* ws) const noexcept {
+  // CAUTION: real-time path. No allocation: all buffers live in *ws.
+  const int n = num_nodes_;
+  double* q = ws->q.data();
+  double* flux = ws->flux.data();
+  double* rp = pdot;  // assemble Q_p in place, then solve
+  double* rq = ws->rhs_q.data();
+  for (int i = 1; i < n - 1; ++i) q[i] = q_state[i];
+  q[0] = HeadQ(head_inflow_kg_s);
+  q[n - 1] = RearQ(p[n - 1]);
+  double* inv_p = ws->inv_p.data();
+  for (int i = 0; i < n; ++i) {
+    inv_p[i] = 1.0 / p[i];
+    flux[i] = q[i] * q[i] * inv_p[i];  // q u: group representation of the convective term
+    rp[i] = 0.0;
+    rq[i] = 0.0;
+  }
+  const double rt = rt_;
+  const auto& h = params_.element_length_m;
+  const double rt_over_a = rt / area_m2_;
+  const double inv_rt = 1.0 / rt;
+  // Element loop (eq 17). For linear elements int N_i dN_j/dx dx = +-1/2 independent of h.
+  for (int e = 0; e < n - 1; ++e) {
+    const int a = e, b = e + 1;
+    const double dq = q[b] - q[a];
+    rp[a] -= 0.5 * dq;
+    rp[b] -= 0.5 * dq;
+    const double mom = 0.5 * ((flux[b] - flux[a]) + rt * (p[b] - p[a]));
+    rq[a] -= mom;
+    rq[b] -= mom;
+    // Stabilisation: artificial diffusion nu_e d2/dx2 on p and q (weak form
+    // -nu int dN_i/dx du/dx). nu_e = alpha c h_e / 2 is the smallest upwind-like viscosity
+    // that damps the Galerkin scheme's dispersive wiggles behind an emergency front; it is
+    // flux-form, so it changes no mass (sum over rows is zero).
+    const double k = diffusion_per_h_[e];
+    if (k > 0.0) {
+      const double dp_diff = k * (p[b] - p[a]);
+      rp[a] += dp_diff;
+      rp[b] -= dp_diff;
+      const double dq_diff = k * dq;
+      rq[a] += dq_diff;
+      rq[b] -= dq_diff;
+    }
+    if (has_leak_) {
+      // Average-density approach: the element leaks from its mean pressure, and the leak is
+      // spread uniformly over the element (int N_i dx = h/2 per node).
+      const double p_avg = 0.5 * (p[a] + p[b]);
+      const double m_leak = leak_fraction_per_s_[e] * area_m2_ * h[e] * p_avg / rt +
+                            OrificeMassFlow(leak_area_m2_[e], p_avg, params_.atmosphere_pa, inv_rt);
+      const double s = 0.5 * rt_over_a * m_leak;
+      rp[a] -= s;
+      rp[b] -= s;
+    }
+  }
+  if (node_outflow_kg_s != nullptr) {
+    for (int i = 0; i < n; ++i) rp[i] -= rt_over_a * node_outflow_kg_s[i];
+  }
+  // p: all rows; q: interior rows only (the prescribed ends enter through the assembled Q).
+  SolveBoth(rp, rq);
+  qdot[0] = 0.0;
+  qdot[n - 1] = 0.0;
+  if (params_.friction_enabled) {
+    for (int i = 1; i < n - 1; ++i) {
+      const double aq = std::fabs(q[i]);
+      const double re = re_per_q_ * aq;
+      const FrictionRange& lam = params_.friction[0];
+      double src;
+      if (re < lam.re_upper && lam.b == -1.0) {
+        // Laminar f = a / Re: f q|q| = a q / re_per_q, linear in q. Written this way so that a
+        // vanishing (even denormal) q gives a vanishing term instead of inf * 0.
+        src = -lam.a * q[i] * friction_per_fq2_ * inv_p[i] / re_per_q_;
+      } else {
+        src = -FrictionFactor(re) * q[i] * aq * friction_per_fq2_ * inv_p[i];
+      }
+      // Source interpolated with the same shape functions: M^-1 (M r) = r.
+      qdot[i] = rq[i] + src;
+    }
+  } else {
+    for (int i = 1; i < n - 1; ++i) qdot[i] = rq[i];
+  }
+}
+
+}  // namespace brake_hil::models

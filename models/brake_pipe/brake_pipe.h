@@ -1,0 +1,132 @@
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace brake_hil::models {
+
+/// One range of the wall-friction law f_w = a Re^b (paper eq 22), valid for Re < re_upper.
+struct FrictionRange {
+  double re_upper{0.0};
+  double a{0.0};
+  double b{0.0};
+};
+
+/// Parameters of the brake pipe. SI units; pressures absolute.
+struct BrakePipeParams {
+  /// Length of each linear element, m, head (locomotive, node 0) to rear. Size = nodes - 1.
+  std::vector<double> element_length_m;
+  double inner_diameter_m{0.0};
+  double air_temperature_k{0.0};
+  /// Dynamic viscosity, Pa s (used for Re in eq 22).
+  double viscosity_pa_s{0.0};
+  /// Friction law ranges in increasing re_upper (laminar, transition, turbulent). The last
+  /// range applies above its re_upper too.
+  std::array<FrictionRange, 3> friction{};
+  /// If false, the wall friction term (eqs 20-22) is dropped (used by wave-speed tests).
+  bool friction_enabled{true};
+  /// Leakage per element (average-density approach): mass leak = leak_fraction_per_s * element
+  /// mass + orifice flow (eq 35) from the element's average pressure to atmosphere through
+  /// leak_area_m2. Size = elements (or empty: no leakage).
+  std::vector<double> leak_fraction_per_s;
+  std::vector<double> leak_area_m2;
+  /// Rear end: 0 = angle cock closed (q = 0); > 0 = open to atmosphere through this area.
+  double rear_open_area_m2{0.0};
+  /// Artificial diffusion nu_e = alpha * c * h_e / 2 added to both equations (see .cc, eq 17).
+  double stabilisation_alpha{0.0};
+  double atmosphere_pa{101325.0};
+};
+
+/// Coarse-mesh finite-element model of the brake pipe: 1-D isothermal flow in p and q = p u
+/// (paper eqs 12-13), linear elements, Galerkin weak form (eqs 14-17), assembled to
+/// M e' = Q (eq 18). M is the same tridiagonal matrix for p and q; it is factored once.
+///
+/// Boundary conditions: q is prescribed at both ends (q = R T mdot / A): at the head by the
+/// automatic brake valve's flow into the pipe (eq 55), at the rear by 0 (closed angle cock) or
+/// by an orifice to atmosphere. Branch flows (car control units, vents) are point sinks at
+/// nodes; leakage is distributed over elements by the average-density approach.
+///
+/// With the ends prescribed, sum_i (M p')_i = q_0 - q_n - (leaks, branches)*RT/A exactly, so the
+/// semi-discrete scheme conserves mass to round-off.
+class BrakePipe {
+ public:
+  /// Scratch storage for CalcDerivatives, sized once by MakeWorkspace().
+  struct Workspace {
+    Eigen::VectorXd q;
+    Eigen::VectorXd flux;
+    Eigen::VectorXd rhs_p;
+    Eigen::VectorXd rhs_q;
+    Eigen::VectorXd inv_p;
+  };
+
+  /// Validates `params` (throws std::invalid_argument naming the field) and factors M.
+  explicit BrakePipe(const BrakePipeParams& params);
+
+  int num_nodes() const { return num_nodes_; }
+  int num_elements() const { return num_nodes_ - 1; }
+  double area_m2() const { return area_m2_; }
+  /// R_g * Theta = gamma_t of eq 12 (J/kg); its square root is the isothermal wave speed.
+  double rt() const { return rt_; }
+  double wave_speed_m_per_s() const { return wave_speed_m_per_s_; }
+  double node_x_m(int i) const { return node_x_m_[i]; }
+  double length_m() const { return node_x_m_[num_nodes_ - 1]; }
+  const BrakePipeParams& params() const { return params_; }
+
+  Workspace MakeWorkspace() const;
+
+  /// q at the head node for a mass flow into the pipe, Pa m/s.
+  double HeadQ(double head_inflow_kg_s) const { return rt_ * head_inflow_kg_s / area_m2_; }
+  /// q at the rear node given the rear pressure (0 when the angle cock is closed).
+  double RearQ(double rear_p_pa) const noexcept;
+
+  /// Time derivatives of nodal p and q (arrays of num_nodes()).
+  /// `head_inflow_kg_s`: air into the pipe at node 0. `node_outflow_kg_s`: air leaving the pipe
+  /// at each node (branches, vents), may be nullptr. The end entries of q are ignored and taken
+  /// from the boundary conditions; qdot is 0 there.
+  void CalcDerivatives(const double* p_pa, const double* q, double head_inflow_kg_s,
+                       const double* node_outflow_kg_s, double* pdot, double* qdot,
+                       Workspace* ws) const noexcept;
+
+  /// Total air mass in the pipe, kg: (A / RT) * integral of the linear interpolant of p.
+  double TotalMassKg(const double* p_pa) const noexcept;
+  /// Mass leaving through leakage, kg/s, at pressures p (diagnostic and tests).
+  double LeakMassFlowKgS(const double* p_pa) const noexcept;
+
+  /// Wall friction factor f_w = a Re^b (eq 22).
+  double FrictionFactor(double reynolds) const noexcept;
+
+ private:
+  // Thomas algorithm on a pre-factored symmetric tridiagonal matrix (diag d, off-diag e).
+  struct Tridiagonal {
+    std::vector<double> inv_pivot;  // 1 / modified diagonal
+    std::vector<double> upper;      // modified super-diagonal c'_i
+    std::vector<double> lower;      // sub-diagonal e_{i-1} scaled by inv_pivot[i]
+    void Factor(const std::vector<double>& d, const std::vector<double>& e);
+  };
+  // In-place solve of M x = rhs (all nodes) and M_interior y[1..n-2] = rhs.
+  void SolveBoth(double* x, double* y) const noexcept;
+
+  BrakePipeParams params_;
+  int num_nodes_{0};
+  double area_m2_{0.0};
+  double rt_{0.0};
+  double wave_speed_m_per_s_{0.0};
+  double re_per_q_{0.0};         // Re = re_per_q * |q|
+  double friction_per_fq2_{0.0};  // friction source = -f q|q| / (2 d p)
+  std::vector<double> node_x_m_;
+  std::vector<double> diffusion_per_h_;  // nu_e / h_e
+  std::vector<double> leak_fraction_per_s_;
+  std::vector<double> leak_area_m2_;
+  bool has_leak_{false};
+  Tridiagonal m_full_;      // all nodes (p)
+  Tridiagonal m_interior_;  // nodes 1..n-2 (q, ends prescribed)
+};
+
+/// Element lengths for a train: the locomotive's pipe as `loco_elements` elements of
+/// loco_length_m total, then each car as `elements_per_car` equal elements.
+std::vector<double> TrainElementLengths(double loco_length_m, int loco_elements, int num_cars,
+                                        double car_length_m, int elements_per_car);
+
+}  // namespace brake_hil::models

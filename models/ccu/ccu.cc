@@ -1,0 +1,202 @@
+#include "models/ccu/ccu.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "models/common/orifice.h"
+#include "models/common/units.h"
+
+namespace brake_hil::models {
+namespace {
+
+void RequirePositive(double v, const char* name) {
+  if (!(v > 0.0) || !std::isfinite(v))
+    throw std::invalid_argument(std::string("CcuParams: ") + name + " must be > 0");
+}
+
+// Unclamped piston position for a cylinder pressure.
+inline double RawTravel(const CcuParams& p, double bc_pa) {
+  return ((bc_pa - p.atmosphere_pa) * p.piston_area_m2 - p.return_spring_preload_n) /
+         p.return_spring_rate_n_per_m;
+}
+
+}  // namespace
+
+Ccu::Ccu(const CcuParams& p) : params_(p) {
+  RequirePositive(p.air_temperature_k, "air_temperature_k");
+  RequirePositive(p.aux_volume_m3, "aux_volume_m3");
+  RequirePositive(p.emergency_volume_m3, "emergency_volume_m3");
+  RequirePositive(p.qac_volume_m3, "qac_volume_m3");
+  RequirePositive(p.quick_service_volume_m3, "quick_service_volume_m3");
+  RequirePositive(p.bc_clearance_volume_m3, "bc_clearance_volume_m3");
+  RequirePositive(p.piston_area_m2, "piston_area_m2");
+  RequirePositive(p.piston_travel_m, "piston_travel_m");
+  RequirePositive(p.return_spring_rate_n_per_m, "return_spring_rate_n_per_m");
+  RequirePositive(p.aux_charging_area_m2, "aux_charging_area_m2");
+  RequirePositive(p.er_charging_area_m2, "er_charging_area_m2");
+  RequirePositive(p.qac_charging_area_m2, "qac_charging_area_m2");
+  RequirePositive(p.qac_blowdown_area_m2, "qac_blowdown_area_m2");
+  RequirePositive(p.service_area_m2, "service_area_m2");
+  RequirePositive(p.release_area_m2, "release_area_m2");
+  RequirePositive(p.emergency_aux_area_m2, "emergency_aux_area_m2");
+  RequirePositive(p.emergency_er_area_m2, "emergency_er_area_m2");
+  RequirePositive(p.vent_valve_area_m2, "vent_valve_area_m2");
+  RequirePositive(p.apply_sensitivity_pa, "apply_sensitivity_pa");
+  RequirePositive(p.lap_band_pa, "lap_band_pa");
+  RequirePositive(p.reapply_sensitivity_pa, "reapply_sensitivity_pa");
+  RequirePositive(p.release_sensitivity_pa, "release_sensitivity_pa");
+  RequirePositive(p.emergency_sensitivity_pa, "emergency_sensitivity_pa");
+  if (p.return_spring_preload_n < 0.0)
+    throw std::invalid_argument("CcuParams: return_spring_preload_n must be >= 0");
+  if (p.quick_service_area_m2 < 0.0 || p.quick_service_vent_area_m2 < 0.0 ||
+      p.qac_dissipation_area_m2 < 0.0)
+    throw std::invalid_argument("CcuParams: orifice areas must be >= 0");
+  if (p.lap_band_pa >= p.reapply_sensitivity_pa || p.reapply_sensitivity_pa > p.apply_sensitivity_pa)
+    throw std::invalid_argument(
+        "CcuParams: need lap_band_pa < reapply_sensitivity_pa <= apply_sensitivity_pa "
+        "(hysteresis against apply/lap chatter)");
+  if (p.emergency_sensitivity_pa <= p.apply_sensitivity_pa)
+    throw std::invalid_argument(
+        "CcuParams: emergency_sensitivity_pa must exceed apply_sensitivity_pa");
+  rt_ = kGasConstantAirJPerKgK * p.air_temperature_k;
+  inv_rt_ = 1.0 / rt_;
+  rt_over_aux_ = rt_ / p.aux_volume_m3;
+  rt_over_er_ = rt_ / p.emergency_volume_m3;
+  rt_over_qac_ = rt_ / p.qac_volume_m3;
+  rt_over_qs_ = rt_ / p.quick_service_volume_m3;
+  piston_a2_over_k_ = p.piston_area_m2 * p.piston_area_m2 / p.return_spring_rate_n_per_m;
+  inv_spring_rate_ = 1.0 / p.return_spring_rate_n_per_m;
+}
+
+double Ccu::PistonTravel(double bc_pa) const noexcept {
+  return std::clamp(RawTravel(params_, bc_pa), 0.0, params_.piston_travel_m);
+}
+
+double Ccu::CylinderVolume(double bc_pa) const noexcept {
+  return params_.bc_clearance_volume_m3 + params_.piston_area_m2 * PistonTravel(bc_pa);
+}
+
+double Ccu::TotalMassKg(const CcuState& x) const noexcept {
+  const auto& p = params_;
+  return (x.aux_pa * p.aux_volume_m3 + x.er_pa * p.emergency_volume_m3 +
+          x.qac_pa * p.qac_volume_m3 + x.qs_pa * p.quick_service_volume_m3 +
+          x.bc_pa * CylinderVolume(x.bc_pa)) /
+         rt_;
+}
+
+CcuState Ccu::Charged(double bp_pa) const noexcept {
+  CcuState x;
+  x.aux_pa = x.er_pa = x.qac_pa = bp_pa;
+  x.bc_pa = x.qs_pa = params_.atmosphere_pa;
+  return x;
+}
+
+void Ccu::UpdateDiscrete(const CcuState& x, double bp, CcuDiscreteState* d) const noexcept {
+  const auto& p = params_;
+  if (d->mode == CcuMode::kEmergency) {
+    // The vent valve stays open until the quick-action chamber has blown down (ABD vent valve
+    // timing); only then can a pipe recharge above the aux reservoir release the car.
+    d->vent_open = (x.qac_pa - p.atmosphere_pa) > p.vent_close_gauge_pa;
+    if (!d->vent_open && bp - x.aux_pa > p.release_sensitivity_pa) {
+      d->mode = CcuMode::kRelease;
+    }
+    return;
+  }
+  // Emergency piston: the pipe falls faster than the QAC can follow through its choke.
+  if (x.qac_pa - bp > p.emergency_sensitivity_pa) {
+    d->mode = CcuMode::kEmergency;
+    d->vent_open = true;
+    d->quick_service_active = false;
+    return;
+  }
+  const double aux_over_bp = x.aux_pa - bp;
+  switch (d->mode) {
+    case CcuMode::kRelease:
+      if (aux_over_bp > p.apply_sensitivity_pa) {
+        d->mode = CcuMode::kApply;
+        d->quick_service_active = p.quick_service_area_m2 > 0.0;
+      }
+      break;
+    case CcuMode::kApply:
+      if (-aux_over_bp > p.release_sensitivity_pa) {
+        d->mode = CcuMode::kRelease;
+        d->quick_service_active = false;
+      } else if (aux_over_bp < p.lap_band_pa) {
+        d->mode = CcuMode::kLap;
+      }
+      break;
+    case CcuMode::kLap:
+      if (-aux_over_bp > p.release_sensitivity_pa) {
+        d->mode = CcuMode::kRelease;
+        d->quick_service_active = false;
+      } else if (aux_over_bp > p.reapply_sensitivity_pa) {
+        d->mode = CcuMode::kApply;
+      }
+      break;
+    case CcuMode::kEmergency:
+      break;
+  }
+  // Preliminary quick service ends once its volume has equalised with the pipe.
+  if (d->quick_service_active && bp - x.qs_pa < 1000.0) d->quick_service_active = false;
+}
+
+void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
+                    CcuRates* r) const noexcept {
+  const auto& p = params_;
+  const double inv_rt = inv_rt_;
+  const double atm = p.atmosphere_pa;
+  double bp_aux = 0.0, bp_er = 0.0, bp_qac = 0.0, bp_qs = 0.0, bp_atm = 0.0;
+  double aux_bc = 0.0, er_bc = 0.0, bc_atm = 0.0, qac_atm = 0.0;
+  // The quick-service volume sits at atmosphere except after an application: skip the
+  // orifice (and its square root) when there is nothing to vent.
+  const double qs_atm =
+      x.qs_pa != atm ? OrificeMassFlow(p.quick_service_vent_area_m2, x.qs_pa, atm, inv_rt) : 0.0;
+  switch (d.mode) {
+    case CcuMode::kRelease:
+      // Charging chokes pass air both ways: when the pipe falls slowly (leak) the reservoirs
+      // feed back into it and the valve stays released (service stability).
+      bp_aux = OrificeMassFlow(p.aux_charging_area_m2, bp, x.aux_pa, inv_rt);
+      bp_er = OrificeMassFlow(p.er_charging_area_m2, bp, x.er_pa, inv_rt);
+      bp_qac = OrificeMassFlow(p.qac_charging_area_m2, bp, x.qac_pa, inv_rt);
+      bc_atm = OrificeMassFlow(p.release_area_m2, x.bc_pa, atm, inv_rt);
+      break;
+    case CcuMode::kApply:
+      aux_bc = std::max(0.0, OrificeMassFlow(p.service_area_m2, x.aux_pa, x.bc_pa, inv_rt));
+      bp_qac = OrificeMassFlow(p.qac_charging_area_m2, bp, x.qac_pa, inv_rt);
+      // In application the QAC is vented through the service piston (ABD dissipation): this is
+      // what keeps a service-rate reduction from tripping the emergency piston.
+      qac_atm = OrificeMassFlow(p.qac_dissipation_area_m2, x.qac_pa, atm, inv_rt);
+      if (d.quick_service_active)
+        bp_qs = std::max(0.0, OrificeMassFlow(p.quick_service_area_m2, bp, x.qs_pa, inv_rt));
+      break;
+    case CcuMode::kLap:
+      bp_qac = OrificeMassFlow(p.qac_charging_area_m2, bp, x.qac_pa, inv_rt);
+      break;
+    case CcuMode::kEmergency:
+      // The service slide valve joins aux and cylinder both ways, so aux, emergency reservoir
+      // and cylinder equalise together; the emergency reservoir feeds through a check valve.
+      aux_bc = OrificeMassFlow(p.emergency_aux_area_m2, x.aux_pa, x.bc_pa, inv_rt);
+      er_bc = std::max(0.0, OrificeMassFlow(p.emergency_er_area_m2, x.er_pa, x.bc_pa, inv_rt));
+      qac_atm = OrificeMassFlow(p.qac_blowdown_area_m2, x.qac_pa, atm, inv_rt);
+      if (d.vent_open) bp_atm = std::max(0.0, OrificeMassFlow(p.vent_valve_area_m2, bp, atm, inv_rt));
+      break;
+  }
+  r->aux_dot = rt_over_aux_ * (bp_aux - aux_bc);
+  r->er_dot = rt_over_er_ * (bp_er - er_bc);
+  r->qac_dot = rt_over_qac_ * (bp_qac - qac_atm);
+  r->qs_dot = rt_over_qs_ * (bp_qs - qs_atm);
+  // Eq 34 with a moving piston: V dP/dt = RT mdot - P dV/dt, dV/dt = A_p^2/k dP/dt while the
+  // piston strokes against its return spring.
+  const double m_bc = aux_bc + er_bc - bc_atm;
+  const double raw =
+      ((x.bc_pa - atm) * p.piston_area_m2 - p.return_spring_preload_n) * inv_spring_rate_;
+  double capacitance =
+      p.bc_clearance_volume_m3 + p.piston_area_m2 * std::clamp(raw, 0.0, p.piston_travel_m);
+  if (raw > 0.0 && raw < p.piston_travel_m) capacitance += x.bc_pa * piston_a2_over_k_;
+  r->bc_dot = m_bc == 0.0 ? 0.0 : rt_ * m_bc / capacitance;
+  r->pipe_outflow_kg_s = bp_aux + bp_er + bp_qac + bp_qs + bp_atm;
+}
+
+}  // namespace brake_hil::models

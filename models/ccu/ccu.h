@@ -1,0 +1,117 @@
+#pragma once
+
+#include <cstdint>
+
+namespace brake_hil::models {
+
+/// Modes of an ABD/ABDW-style freight car control valve.
+enum class CcuMode : std::uint8_t {
+  kRelease = 0,    ///< release & charging: reservoirs charge from the pipe, cylinder exhausts
+  kApply = 1,      ///< service application: aux reservoir to cylinder
+  kLap = 2,        ///< service lap: everything closed
+  kEmergency = 3,  ///< emergency: both reservoirs to cylinder, pipe vented locally
+};
+
+/// Parameters of one car control unit. SI units; pressures absolute unless the name says
+/// otherwise (a "_pa" differential is a pressure difference). Orifice areas feed eq 35.
+struct CcuParams {
+  double air_temperature_k{283.15};
+  double atmosphere_pa{101325.0};
+  double aux_volume_m3{0.0};
+  double emergency_volume_m3{0.0};
+  double qac_volume_m3{0.0};          ///< quick-action (emergency-piston) chamber
+  double quick_service_volume_m3{0.0};
+  // Brake cylinder: clearance volume plus piston swept volume; the piston moves once
+  // (p - p_atm) * area exceeds the return spring preload, until it reaches `piston_travel_m`
+  // where the shoes bear on the wheels.
+  double bc_clearance_volume_m3{0.0};
+  double piston_area_m2{0.0};
+  double piston_travel_m{0.0};
+  double return_spring_preload_n{0.0};
+  double return_spring_rate_n_per_m{0.0};
+  // Chokes and ports.
+  double aux_charging_area_m2{0.0};   ///< pipe <-> aux, release position (both ways)
+  double er_charging_area_m2{0.0};    ///< pipe <-> emergency reservoir, release position
+  double qac_charging_area_m2{0.0};   ///< pipe <-> quick-action chamber (all but emergency)
+  double qac_dissipation_area_m2{0.0};  ///< QAC to atmosphere while in service application
+  double qac_blowdown_area_m2{0.0};   ///< QAC to atmosphere in emergency (vent valve timer)
+  double service_area_m2{0.0};        ///< aux -> cylinder in service application
+  double release_area_m2{0.0};        ///< cylinder -> atmosphere (retainer direct exhaust)
+  double quick_service_area_m2{0.0};  ///< pipe -> quick-service volume
+  double quick_service_vent_area_m2{0.0};  ///< quick-service volume -> atmosphere
+  double emergency_aux_area_m2{0.0};  ///< aux -> cylinder in emergency
+  double emergency_er_area_m2{0.0};   ///< emergency reservoir -> cylinder in emergency
+  double vent_valve_area_m2{0.0};     ///< pipe -> atmosphere while the vent valve is open
+  // Thresholds (pressure differences, Pa).
+  double apply_sensitivity_pa{0.0};    ///< aux - pipe that starts a service application
+  double lap_band_pa{0.0};             ///< aux - pipe below which the service piston laps
+  double reapply_sensitivity_pa{0.0};  ///< aux - pipe that moves it from lap back to apply
+  double release_sensitivity_pa{0.0};  ///< pipe - aux that releases
+  double emergency_sensitivity_pa{0.0};  ///< QAC - pipe that trips the emergency piston
+  double vent_close_gauge_pa{0.0};     ///< vent valve closes when the QAC blows down to this
+};
+
+/// Continuous state of one CCU (absolute pressures) and its discrete mode.
+struct CcuState {
+  double aux_pa{0.0};
+  double er_pa{0.0};
+  double bc_pa{0.0};
+  double qac_pa{0.0};
+  double qs_pa{0.0};
+};
+
+struct CcuDiscreteState {
+  CcuMode mode{CcuMode::kRelease};
+  bool quick_service_active{false};
+  bool vent_open{false};
+};
+
+/// Derivatives and the flow drawn from the pipe at the car's node.
+struct CcuRates {
+  double aux_dot{0.0};
+  double er_dot{0.0};
+  double bc_dot{0.0};
+  double qac_dot{0.0};
+  double qs_dot{0.0};
+  double pipe_outflow_kg_s{0.0};  ///< > 0: air leaves the pipe into the CCU or atmosphere
+};
+
+/// Car control unit (ABD/ABDW style). The paper defers the CCU to its companion; this follows
+/// the standard North American behaviour (AAR S-461 style valve functions): see config/ for the
+/// source of each number.
+///
+/// Continuous part: every chamber obeys eq 34 with eq 35 orifice flows; the cylinder's volume
+/// changes with piston travel (eq 34's P dV/dt term, quasi-static piston).
+/// Discrete part (once per step, from the state at the start of the step): the valve mode.
+class Ccu {
+ public:
+  explicit Ccu(const CcuParams& params);  ///< validates; throws std::invalid_argument
+  const CcuParams& params() const { return params_; }
+
+  /// Mode transitions with hysteresis (anti-chatter).
+  void UpdateDiscrete(const CcuState& x, double bp_pa, CcuDiscreteState* d) const noexcept;
+  /// Continuous rates for the given mode.
+  void CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp_pa,
+                 CcuRates* r) const noexcept;
+
+  /// Piston displacement, m, for a cylinder pressure.
+  double PistonTravel(double bc_pa) const noexcept;
+  /// Cylinder volume, m^3, for a cylinder pressure.
+  double CylinderVolume(double bc_pa) const noexcept;
+  /// Total air mass in the CCU's chambers, kg (for conservation tests).
+  double TotalMassKg(const CcuState& x) const noexcept;
+
+  /// A fully charged, released CCU at pipe pressure bp_pa.
+  CcuState Charged(double bp_pa) const noexcept;
+
+ private:
+  CcuParams params_;
+  double rt_{0.0};
+  // Reciprocals precomputed so the per-stage rates need no division.
+  double inv_rt_{0.0};
+  double rt_over_aux_{0.0}, rt_over_er_{0.0}, rt_over_qac_{0.0}, rt_over_qs_{0.0};
+  double piston_a2_over_k_{0.0};
+  double inv_spring_rate_{0.0};
+};
+
+}  // namespace brake_hil::models

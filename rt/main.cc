@@ -1,0 +1,151 @@
+// brake-hil: real-time HIL emulator of a North American freight train's automatic air brake.
+// This file is the only place that wires configuration, models and (later) drivers together;
+// it catches configuration errors once and maps them to exit status 2.
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "config/loader/scenario.h"
+#include "config/loader/train_config.h"
+#include "models/air_brake/air_brake_system.h"
+#include "models/common/units.h"
+#include "rt/sim/simulate.h"
+
+#ifndef BRAKE_HIL_CONFIG_DIR
+#define BRAKE_HIL_CONFIG_DIR "config"
+#endif
+
+namespace {
+
+constexpr int kExitOk = 0;
+constexpr int kExitModelFailure = 1;
+constexpr int kExitBadInput = 2;
+
+// A default path: relative to the working directory if it exists there, else in the source
+// tree this binary was built from.
+std::string DefaultConfig(const std::string& rel) {
+  if (std::filesystem::exists("config/" + rel)) return "config/" + rel;
+  return std::string(BRAKE_HIL_CONFIG_DIR) + "/" + rel;
+}
+
+void PrintSummary(const brake_hil::rt::SimulateSummary& s, const std::string& out) {
+  std::printf("simulated %.3f s in %.3f s wall: %.1fx real time (%lld steps)\n", s.simulated_s,
+              s.wall_s, s.realtime_ratio, static_cast<long long>(s.steps));
+  if (s.rear_5psi_drop_s >= 0.0) {
+    if (s.first_application_s >= 0.0) {
+      std::printf("rear car's pipe first 5 psi below feed at t = %.3f s (%.3f s after the first "
+                  "application at %.3f s)\n",
+                  s.rear_5psi_drop_s, s.rear_5psi_drop_s - s.first_application_s,
+                  s.first_application_s);
+    } else {
+      std::printf("rear car's pipe first 5 psi below feed at t = %.3f s\n", s.rear_5psi_drop_s);
+    }
+  } else {
+    std::printf("rear car's pipe never fell 5 psi below feed\n");
+  }
+  if (s.cars_in_emergency > 0) {
+    std::printf("cars that went to emergency: %d", s.cars_in_emergency);
+    if (s.rear_emergency_s >= 0.0) std::printf(" (rear car at t = %.3f s)", s.rear_emergency_s);
+    std::printf("\n");
+  }
+  std::printf("at the end: %d cars applied, cylinders %.1f..%.1f kPa gauge (%.1f..%.1f psig)\n",
+              s.cars_applied, s.bc_min_end_kpag, s.bc_max_end_kpag,
+              brake_hil::models::PaToPsi(s.bc_min_end_kpag * 1e3),
+              brake_hil::models::PaToPsi(s.bc_max_end_kpag * 1e3));
+  if (!out.empty()) std::printf("wrote %s\n", out.c_str());
+}
+
+int Simulate(const std::string& train_path, const std::string& scenario_path,
+             const std::string& out_path, double every_s) {
+  namespace cfg = brake_hil::config;
+  using brake_hil::models::AirBrakeSystem;
+  // Configuration first: nothing is simulated or written unless all of it is valid.
+  const cfg::TrainConfig train = cfg::LoadTrain(train_path);
+  const cfg::Scenario scenario = cfg::LoadScenario(scenario_path);
+  brake_hil::rt::StepsPerRow(every_s, train.air_brake.step_s);
+  auto system = std::make_unique<AirBrakeSystem>(train.air_brake);
+
+  // Write to a side file and rename on success, so a failed run never clobbers an earlier one.
+  std::ofstream file;
+  std::ostream* csv = nullptr;
+  const bool to_stdout = out_path == "-";
+  const std::string partial = out_path + ".partial";
+  if (to_stdout) {
+    csv = &std::cout;
+  } else if (!out_path.empty()) {
+    file.open(partial, std::ios::out | std::ios::trunc);
+    if (!file) {
+      throw cfg::ConfigError("(command line)", "--out",
+                             "cannot write '" + partial + "' (does its directory exist?)");
+    }
+    csv = &file;
+  }
+  brake_hil::rt::SimulateOptions options;
+  options.every_s = every_s;
+  const auto summary = brake_hil::rt::RunScenario(system.get(), scenario, options, csv);
+  if (file.is_open()) {
+    file.close();
+    if (!file) {
+      std::fprintf(stderr, "brake-hil: error: writing %s failed\n", partial.c_str());
+      return kExitModelFailure;
+    }
+    if (summary.model_failed) {
+      std::fprintf(stderr,
+                   "brake-hil: error: the model produced a non-finite state at t = %.3f s; the "
+                   "rows up to then are in %s\n",
+                   summary.simulated_s, partial.c_str());
+      return kExitModelFailure;
+    }
+    std::filesystem::rename(partial, out_path);
+  }
+  if (to_stdout) {
+    std::cout.flush();
+    return summary.model_failed ? kExitModelFailure : kExitOk;
+  }
+  PrintSummary(summary, out_path);
+  return summary.model_failed ? kExitModelFailure : kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"brake-hil: real-time emulator of a North American freight train air brake"};
+  app.require_subcommand(1);
+
+  std::string train = DefaultConfig("trains/freight-100.yaml");
+  std::string scenario = DefaultConfig("scenarios/full-service.yaml");
+  std::string out = "run.csv";
+  double every = 0.1;
+  CLI::App* sim = app.add_subcommand(
+      "simulate", "Run a scenario offline, as fast as possible, and write a CSV");
+  sim->add_option("--train", train, "train file (config/trains/*.yaml)")->capture_default_str();
+  sim->add_option("--scenario", scenario, "scenario file (config/scenarios/*.yaml)")
+      ->capture_default_str();
+  sim->add_option("--out", out, "CSV output ('-' for stdout, '' for none)")
+      ->capture_default_str();
+  sim->add_option("--every", every, "CSV row period, s (a multiple of the model step)")
+      ->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints help or the error
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+  try {
+    if (sim->parsed()) return Simulate(train, scenario, out, every);
+  } catch (const brake_hil::config::ConfigError& e) {
+    std::fprintf(stderr, "brake-hil: error: %s\n", e.what());
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "brake-hil: error: %s\n", e.what());
+    return kExitBadInput;
+  }
+  return kExitOk;
+}

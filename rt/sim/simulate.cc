@@ -1,0 +1,128 @@
+#include "rt/sim/simulate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "models/common/units.h"
+
+namespace brake_hil::rt {
+namespace {
+
+using models::AirBrakeSystem;
+using models::CcuMode;
+using models::HandlePosition;
+
+// Appends "," and a number with fixed decimals.
+void Append(std::string* line, double v, int decimals) {
+  char buf[48];
+  const int n = std::snprintf(buf, sizeof(buf), ",%.*f", decimals, v);
+  line->append(buf, static_cast<size_t>(n));
+}
+
+void WriteRow(const AirBrakeSystem& s, std::string* line, std::ostream* csv) {
+  using models::PaAbsToKpag;
+  line->clear();
+  char buf[48];
+  const int n = std::snprintf(buf, sizeof(buf), "%.3f,", s.time_s());
+  line->append(buf, static_cast<size_t>(n));
+  line->append(config::HandleName(s.handle().position));
+  if (s.handle().position == HandlePosition::kServiceZone) {
+    const int m = std::snprintf(buf, sizeof(buf), "@%.2f", s.handle().service_fraction);
+    line->append(buf, static_cast<size_t>(m));
+  }
+  Append(line, PaAbsToKpag(s.er_pa()), 3);
+  Append(line, PaAbsToKpag(s.bp_head_pa()), 3);
+  Append(line, s.ValveOutputs().pipe_inflow_kg_s, 6);
+  for (int c = 0; c < s.num_cars(); ++c) {
+    const models::CcuState x = s.car_state(c);
+    Append(line, PaAbsToKpag(s.bp_car_pa(c)), 3);
+    Append(line, PaAbsToKpag(x.aux_pa), 3);
+    Append(line, PaAbsToKpag(x.er_pa), 3);
+    Append(line, PaAbsToKpag(x.bc_pa), 3);
+  }
+  line->push_back('\n');
+  csv->write(line->data(), static_cast<std::streamsize>(line->size()));
+}
+
+}  // namespace
+
+std::int64_t StepsPerRow(double every_s, double step_s) {
+  if (!(every_s > 0.0) || !std::isfinite(every_s))
+    throw config::ConfigError("(command line)", "--every", "must be a positive number of seconds");
+  const double ratio = every_s / step_s;
+  const double rounded = std::round(ratio);
+  if (rounded < 1.0 || std::fabs(ratio - rounded) > 1e-6 * rounded)
+    throw config::ConfigError("(command line)", "--every",
+                              "must be a whole multiple of the model step (" +
+                                  std::to_string(step_s) + " s)");
+  return static_cast<std::int64_t>(rounded);
+}
+
+SimulateSummary RunScenario(AirBrakeSystem* system, const config::Scenario& scenario,
+                            const SimulateOptions& options, std::ostream* csv) {
+  AirBrakeSystem& s = *system;
+  s.SetCharged();
+  const double dt = s.step_s();
+  const std::int64_t steps_per_row = StepsPerRow(options.every_s, dt);
+  const std::int64_t total_steps = static_cast<std::int64_t>(std::llround(scenario.duration_s / dt));
+  const int rear = s.num_cars() - 1;
+  const double rear_threshold_pa = s.valve().params().feed_valve_pa - models::PsiToPa(5.0);
+
+  SimulateSummary sum;
+  for (const auto& e : scenario.events) {
+    if (e.handle.position != HandlePosition::kRelease) {
+      sum.first_application_s = e.t_s;
+      break;
+    }
+  }
+  std::vector<char> was_emergency(static_cast<size_t>(s.num_cars()), 0);
+  std::string line;
+  line.reserve(64 + 40 * static_cast<size_t>(s.num_cars()));
+  if (csv != nullptr) *csv << CsvHeader(s.num_cars()) << '\n';
+
+  size_t next_event = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  for (std::int64_t k = 0;; ++k) {
+    // Inputs in force at t_k = k dt (events at exactly t_k apply from this step).
+    const double t = static_cast<double>(k) * dt;
+    while (next_event < scenario.events.size() &&
+           scenario.events[next_event].t_s <= t + 0.5 * dt) {
+      s.set_handle(scenario.events[next_event].handle);
+      ++next_event;
+    }
+    if (csv != nullptr && k % steps_per_row == 0) WriteRow(s, &line, csv);
+    if (k == total_steps) break;
+    if (s.Step() != models::StepStatus::kOk) {
+      sum.model_failed = true;
+      break;
+    }
+    if (sum.rear_5psi_drop_s < 0.0 && s.bp_car_pa(rear) < rear_threshold_pa)
+      sum.rear_5psi_drop_s = s.time_s();
+    for (int c = 0; c < s.num_cars(); ++c) {
+      if (!was_emergency[c] && s.car_discrete(c).mode == CcuMode::kEmergency) {
+        was_emergency[c] = 1;
+        ++sum.cars_in_emergency;
+        if (c == rear) sum.rear_emergency_s = s.time_s();
+      }
+    }
+  }
+  sum.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  sum.steps = s.step_count();
+  sum.simulated_s = static_cast<double>(s.step_count()) * dt;
+  sum.realtime_ratio = sum.wall_s > 0.0 ? sum.simulated_s / sum.wall_s : 0.0;
+  sum.bc_min_end_kpag = 1e300;
+  sum.bc_max_end_kpag = -1e300;
+  for (int c = 0; c < s.num_cars(); ++c) {
+    const double bc = models::PaAbsToKpag(s.car_state(c).bc_pa);
+    sum.bc_min_end_kpag = std::min(sum.bc_min_end_kpag, bc);
+    sum.bc_max_end_kpag = std::max(sum.bc_max_end_kpag, bc);
+    if (bc > models::PsiToPa(3.0) * 1e-3) ++sum.cars_applied;
+  }
+  return sum;
+}
+
+}  // namespace brake_hil::rt

@@ -1,0 +1,8 @@
+# config tests: the loaders, the shipped files under config/, and the bad fixtures in bad/.
+# quantity_test includes config/loader/quantity.h (yaml-cpp types), so it links yaml-cpp too.
+brake_hil_add_gtest(config_quantity_test SOURCES quantity_test.cc LIBS config yaml-cpp
+                    LABELS config)
+brake_hil_add_gtest(config_train_test SOURCES train_config_test.cc LIBS config models
+                    LABELS config)
+brake_hil_add_gtest(config_scenario_test SOURCES scenario_test.cc LIBS config models
+                    LABELS config)

@@ -1,0 +1,1 @@
+# Fixture: a YAML document with nothing in it (no top-level map).

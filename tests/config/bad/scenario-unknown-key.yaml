@@ -1,0 +1,4 @@
+# Fixture: misspelt top-level key.
+name: unknown-key
+durration: 100 s
+events: []

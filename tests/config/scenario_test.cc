@@ -1,0 +1,232 @@
+#include "config/loader/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace brake_hil::config {
+namespace {
+
+namespace fs = std::filesystem;
+using models::HandlePosition;
+
+std::string SourceDir() {
+  const char* s = std::getenv("BRAKE_HIL_SOURCE_DIR");
+  return s != nullptr && *s != '\0' ? std::string(s) : std::string(".");
+}
+std::string Shipped(const std::string& name) { return SourceDir() + "/config/scenarios/" + name; }
+std::string Bad(const std::string& name) { return SourceDir() + "/tests/config/bad/" + name; }
+
+// Writes `text` to a scratch file and returns its path.
+std::string Write(const std::string& text) {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("brake_hil_scenario_" + std::string(info->name()));
+  fs::create_directories(dir);
+  static int counter = 0;
+  std::string file_name = "s";  // (built in steps: gcc 12 -Wrestrict false positive on "s" + ...)
+  file_name += std::to_string(counter++);
+  file_name += ".yaml";
+  const fs::path p = dir / file_name;
+  std::ofstream(p) << text;
+  return p.string();
+}
+
+ConfigError LoadError(const std::string& path) {
+  try {
+    LoadScenario(path);
+  } catch (const ConfigError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no ConfigError loading " << path;
+  return ConfigError("", "", "");
+}
+
+void ExpectError(const std::string& path, const std::string& key, const std::string& reason_part) {
+  const ConfigError e = LoadError(path);
+  EXPECT_EQ(e.file(), path);
+  EXPECT_EQ(e.key(), key);
+  EXPECT_NE(e.reason().find(reason_part), std::string::npos) << "reason: " << e.reason();
+}
+
+// ------------------------------------------------------------------------------------------
+// Shipped scenarios.
+
+TEST(LoadScenario, FullService) {
+  const std::string path = Shipped("full-service.yaml");
+  const Scenario s = LoadScenario(path);
+  EXPECT_EQ(s.name, "full-service");
+  EXPECT_EQ(s.file, path);
+  EXPECT_DOUBLE_EQ(s.duration_s, 250.0);
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.events[0].t_s, 10.0);
+  EXPECT_EQ(s.events[0].handle.position, HandlePosition::kFullService);
+  EXPECT_EQ(HandleAt(s, 0.0).position, HandlePosition::kRelease);
+  EXPECT_EQ(HandleAt(s, 9.999).position, HandlePosition::kRelease);
+  EXPECT_EQ(HandleAt(s, 10.0).position, HandlePosition::kFullService);
+  EXPECT_EQ(HandleAt(s, 250.0).position, HandlePosition::kFullService);
+}
+
+TEST(LoadScenario, Emergency) {
+  const Scenario s = LoadScenario(Shipped("emergency.yaml"));
+  EXPECT_EQ(s.name, "emergency");
+  EXPECT_DOUBLE_EQ(s.duration_s, 120.0);
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.events[0].t_s, 10.0);
+  EXPECT_EQ(s.events[0].handle.position, HandlePosition::kEmergency);
+  EXPECT_EQ(HandleAt(s, 100.0).position, HandlePosition::kEmergency);
+}
+
+TEST(LoadScenario, MinimumReduction) {
+  const Scenario s = LoadScenario(Shipped("minimum-reduction.yaml"));
+  EXPECT_EQ(s.name, "minimum-reduction");
+  EXPECT_DOUBLE_EQ(s.duration_s, 250.0);
+  ASSERT_EQ(s.events.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.events[0].t_s, 10.0);
+  EXPECT_EQ(s.events[0].handle.position, HandlePosition::kMinimumReduction);
+  EXPECT_EQ(HandleAt(s, 249.0).position, HandlePosition::kMinimumReduction);
+}
+
+TEST(LoadScenario, ReleaseAfterFullService) {
+  const Scenario s = LoadScenario(Shipped("release-after-full-service.yaml"));
+  EXPECT_EQ(s.name, "release-after-full-service");
+  EXPECT_DOUBLE_EQ(s.duration_s, 700.0);
+  ASSERT_EQ(s.events.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.events[0].t_s, 10.0);
+  EXPECT_EQ(s.events[0].handle.position, HandlePosition::kFullService);
+  EXPECT_DOUBLE_EQ(s.events[1].t_s, 130.0);
+  EXPECT_EQ(s.events[1].handle.position, HandlePosition::kRelease);
+  EXPECT_EQ(HandleAt(s, 5.0).position, HandlePosition::kRelease);
+  EXPECT_EQ(HandleAt(s, 129.999).position, HandlePosition::kFullService);
+  EXPECT_EQ(HandleAt(s, 130.0).position, HandlePosition::kRelease);
+  EXPECT_EQ(HandleAt(s, 700.0).position, HandlePosition::kRelease);
+}
+
+// ------------------------------------------------------------------------------------------
+// Other valid forms.
+
+TEST(LoadScenario, ServiceZoneAndUnits) {
+  const Scenario s =
+      LoadScenario(Write("name: zone\n"
+                         "duration: 2 min\n"
+                         "events:\n"
+                         "  - {t: 0 s, handle: minimum_reduction}\n"
+                         "  - {t: 1500 ms, handle: service_zone, service_fraction: 0.5}\n"
+                         "  - {t: 1 min, handle: suppression}\n"
+                         "  - {t: 61 s, handle: handle_off}\n"
+                         "  - {t: 120 s, handle: release}\n"));
+  EXPECT_DOUBLE_EQ(s.duration_s, 120.0);
+  ASSERT_EQ(s.events.size(), 5u);
+  EXPECT_DOUBLE_EQ(s.events[1].t_s, 1.5);
+  EXPECT_EQ(HandleAt(s, 0.0).position, HandlePosition::kMinimumReduction);
+  const models::HandleCommand z = HandleAt(s, 2.0);
+  EXPECT_EQ(z.position, HandlePosition::kServiceZone);
+  EXPECT_DOUBLE_EQ(z.service_fraction, 0.5);
+  EXPECT_EQ(HandleAt(s, 60.5).position, HandlePosition::kSuppression);
+  EXPECT_EQ(HandleAt(s, 61.0).position, HandlePosition::kHandleOff);
+  EXPECT_EQ(HandleAt(s, 120.0).position, HandlePosition::kRelease);
+  EXPECT_DOUBLE_EQ(HandleAt(s, 120.0).service_fraction, 0.0);
+  EXPECT_EQ(HandleAt(s, -1.0).position, HandlePosition::kRelease);
+}
+
+TEST(LoadScenario, NoEvents) {
+  const Scenario s = LoadScenario(Write("name: idle\nduration: 10 s\nevents: []\n"));
+  EXPECT_TRUE(s.events.empty());
+  EXPECT_EQ(HandleAt(s, 5.0).position, HandlePosition::kRelease);
+}
+
+TEST(HandleNames, RoundTrip) {
+  const char* names[] = {"release",     "minimum_reduction", "service_zone", "full_service",
+                         "suppression", "handle_off",        "emergency"};
+  for (int i = 0; i < 7; ++i) {
+    const auto p = static_cast<HandlePosition>(i);
+    EXPECT_STREQ(HandleName(p), names[i]);
+    HandlePosition back = HandlePosition::kEmergency;
+    EXPECT_TRUE(ParseHandleName(names[i], &back));
+    EXPECT_EQ(back, p);
+  }
+  HandlePosition out = HandlePosition::kRelease;
+  EXPECT_FALSE(ParseHandleName("Release", &out));
+  EXPECT_FALSE(ParseHandleName("lap", &out));
+  EXPECT_FALSE(ParseHandleName("", &out));
+  EXPECT_EQ(out, HandlePosition::kRelease);
+}
+
+// ------------------------------------------------------------------------------------------
+// Errors.
+
+TEST(LoadScenarioErrors, BadHandleName) {
+  ExpectError(Bad("scenario-bad-handle.yaml"), "events[1].handle",
+              "unknown handle position 'full_servce' (use release, minimum_reduction, "
+              "service_zone, full_service, suppression, handle_off, emergency)");
+}
+
+TEST(LoadScenarioErrors, EventsOutOfOrder) {
+  ExpectError(Bad("scenario-out-of-order.yaml"), "events[1].t",
+              "events must be strictly increasing in time (previous event at 20 s)");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n"
+                    "  - {t: 10 s, handle: full_service}\n  - {t: 10 s, handle: release}\n"),
+              "events[1].t", "strictly increasing");
+}
+
+TEST(LoadScenarioErrors, EventTimeOutsideTheRun) {
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 101 s, handle: release}\n"),
+              "events[0].t", "after the end of the scenario (duration 100 s)");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: -1 s, handle: release}\n"),
+              "events[0].t", "must be >= 0");
+}
+
+TEST(LoadScenarioErrors, UnknownKey) {
+  ExpectError(Bad("scenario-unknown-key.yaml"), "durration", "unknown key");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s, handle: release, x: 1}\n"),
+              "events[0].x", "unknown key (allowed here: t, handle, service_fraction)");
+}
+
+TEST(LoadScenarioErrors, MissingKey) {
+  ExpectError(Write("name: x\nevents: []\n"), "duration", "missing required key");
+  ExpectError(Write("duration: 1 s\nevents: []\n"), "name", "missing required key");
+  ExpectError(Write("name: x\nduration: 1 s\n"), "events", "missing required key");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s}\n"), "events[0].handle",
+              "missing required key");
+}
+
+TEST(LoadScenarioErrors, Units) {
+  ExpectError(Write("name: x\nduration: 250 psi\nevents: []\n"), "duration",
+              "unit 'psi' is not a time (use s, ms, min)");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 10, handle: release}\n"),
+              "events[0].t", "missing unit");
+  ExpectError(Write("name: x\nduration: 0 s\nevents: []\n"), "duration", "must be > 0");
+}
+
+TEST(LoadScenarioErrors, ServiceFraction) {
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s, handle: service_zone}\n"),
+              "events[0].service_fraction", "missing required key");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n"
+                    "  - {t: 1 s, handle: service_zone, service_fraction: 1.5}\n"),
+              "events[0].service_fraction", "must be in 0..1");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n"
+                    "  - {t: 1 s, handle: full_service, service_fraction: 0.5}\n"),
+              "events[0].service_fraction", "only allowed with handle: service_zone");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n"
+                    "  - {t: 1 s, handle: service_zone, service_fraction: 50 %}\n"),
+              "events[0].service_fraction", "takes no unit");
+}
+
+TEST(LoadScenarioErrors, Structure) {
+  ExpectError(Write("name: x\nduration: 100 s\nevents: {t: 1 s}\n"), "events", "must be a list");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - release\n"), "events[0]",
+              "expected a map");
+}
+
+TEST(LoadScenarioErrors, UnreadableAndMalformed) {
+  const std::string missing = Bad("no-such-scenario.yaml");
+  ExpectError(missing, "(file)", "cannot read file");
+  ExpectError(Bad("malformed.yaml"), "(yaml)", "malformed YAML at line 4");
+  ExpectError(Bad("empty.yaml"), "(root)", "expected a map of keys, got nothing");
+}
+
+}  // namespace
+}  // namespace brake_hil::config

@@ -1,0 +1,1 @@
+# rt tests (added with the real-time loop)

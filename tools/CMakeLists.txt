@@ -1,0 +1,1 @@
+# Tools users run beside the emulator (issue 3+).
