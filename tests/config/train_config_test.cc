@@ -118,7 +118,7 @@ TEST(LoadTrain, Freight100) {
   EXPECT_NEAR(p.viscosity_pa_s, 1.76e-5, 0.01e-5);
   EXPECT_TRUE(p.friction_enabled);
   EXPECT_EQ(p.rear_open_area_m2, 0.0);
-  EXPECT_DOUBLE_EQ(p.stabilisation_alpha, 0.1);
+  EXPECT_DOUBLE_EQ(p.stabilisation_alpha, 0.3);
   EXPECT_DOUBLE_EQ(p.friction[0].re_upper, 2000);
   EXPECT_DOUBLE_EQ(p.friction[0].a, 64);
   EXPECT_DOUBLE_EQ(p.friction[0].b, -1);
@@ -192,31 +192,31 @@ TEST(LoadTrain, Freight100) {
   EXPECT_NEAR(c.air_temperature_k, 283.15, 1e-9);
   EXPECT_NEAR(c.atmosphere_pa, kAtm, 1e-9);
   EXPECT_NEAR(c.aux_volume_m3, 2500 * kIn * kIn * kIn, 1e-12);
-  EXPECT_NEAR(c.emergency_volume_m3, 3500 * kIn * kIn * kIn, 1e-12);
+  EXPECT_NEAR(c.emergency_volume_m3, 3000 * kIn * kIn * kIn, 1e-12);
   EXPECT_NEAR(c.qac_volume_m3, 60 * kIn * kIn * kIn, 1e-12);
-  EXPECT_NEAR(c.quick_service_volume_m3, 20 * kIn * kIn * kIn, 1e-12);
-  EXPECT_NEAR(c.bc_clearance_volume_m3, 100 * kIn * kIn * kIn, 1e-12);
-  EXPECT_NEAR(c.piston_area_m2, 0.25 * kPi * std::pow(12 * kIn, 2), 1e-12);
-  EXPECT_NEAR(c.piston_travel_m, 8 * kIn, 1e-12);
+  EXPECT_NEAR(c.quick_service_volume_m3, 10 * kIn * kIn * kIn, 1e-12);
+  EXPECT_NEAR(c.bc_clearance_volume_m3, 150 * kIn * kIn * kIn, 1e-12);
+  EXPECT_NEAR(c.piston_area_m2, 0.25 * kPi * std::pow(10 * kIn, 2), 1e-12);
+  EXPECT_NEAR(c.piston_travel_m, 9 * kIn, 1e-12);
   EXPECT_NEAR(c.return_spring_preload_n, 300 * 4.4482216152605, 1e-9);
   EXPECT_NEAR(c.return_spring_rate_n_per_m, 30 * 4.4482216152605 / kIn, 1e-9);
   EXPECT_NEAR(c.aux_charging_area_m2, 2.3e-6, 1e-18);
   EXPECT_NEAR(c.er_charging_area_m2, 3e-6, 1e-18);
-  EXPECT_NEAR(c.qac_charging_area_m2, 2e-6, 1e-18);
+  EXPECT_NEAR(c.qac_charging_area_m2, 3e-6, 1e-18);
   EXPECT_NEAR(c.qac_dissipation_area_m2, 0.5e-6, 1e-18);
   EXPECT_NEAR(c.qac_blowdown_area_m2, 0.3e-6, 1e-18);
   EXPECT_NEAR(c.service_area_m2, 20e-6, 1e-18);
   EXPECT_NEAR(c.release_area_m2, 8e-6, 1e-18);
-  EXPECT_NEAR(c.quick_service_area_m2, 10e-6, 1e-18);
+  EXPECT_NEAR(c.quick_service_area_m2, 5e-6, 1e-18);
   EXPECT_NEAR(c.quick_service_vent_area_m2, 0.5e-6, 1e-18);
   EXPECT_NEAR(c.emergency_aux_area_m2, 30e-6, 1e-18);
   EXPECT_NEAR(c.emergency_er_area_m2, 30e-6, 1e-18);
   EXPECT_NEAR(c.vent_valve_area_m2, 300e-6, 1e-18);
   EXPECT_NEAR(c.apply_sensitivity_pa, 1.0 * kPaPerPsi, 1e-9);
   EXPECT_NEAR(c.lap_band_pa, 0.1 * kPaPerPsi, 1e-9);
-  EXPECT_NEAR(c.reapply_sensitivity_pa, 0.5 * kPaPerPsi, 1e-9);
-  EXPECT_NEAR(c.release_sensitivity_pa, 1.5 * kPaPerPsi, 1e-9);
-  EXPECT_NEAR(c.emergency_sensitivity_pa, 3 * kPaPerPsi, 1e-9);
+  EXPECT_NEAR(c.reapply_sensitivity_pa, 0.3 * kPaPerPsi, 1e-9);
+  EXPECT_NEAR(c.release_sensitivity_pa, 2.0 * kPaPerPsi, 1e-9);
+  EXPECT_NEAR(c.emergency_sensitivity_pa, 8 * kPaPerPsi, 1e-9);
   EXPECT_NEAR(c.vent_close_gauge_pa, 2 * kPaPerPsi, 1e-9);  // stays gauge
   // The template and every car are the same.
   EXPECT_EQ(cfg.car_template.aux_volume_m3, c.aux_volume_m3);
@@ -399,7 +399,7 @@ TEST(LoadTrainErrors, UnknownKey) {
                       "    - {re_upper: 2000, a: 64, b: -1, c: 0}\n"),
               "pipe.friction[0].c", "unknown key");
   // The CCU takes piston_diameter, not the model's piston_area.
-  ExpectError(Variant("    piston_diameter: 12 in\n", "    piston_area: 113 in2\n"),
+  ExpectError(Variant("    piston_diameter: 10 in\n", "    piston_area: 78.5 in2\n"),
               "cars.ccu.piston_area", "unknown key");
 }
 
@@ -435,7 +435,7 @@ TEST(LoadTrainErrors, WrongUnit) {
               "unknown unit 'C'");
   ExpectError(Variant("  step: 1 ms\n", "  step: 1 mm\n"), "simulation.step",
               "unit 'mm' is not a time (use s, ms, min)");
-  ExpectError(Variant("  stabilisation_alpha: 0.1\n", "  stabilisation_alpha: 0.1 s\n"),
+  ExpectError(Variant("  stabilisation_alpha: 0.3\n", "  stabilisation_alpha: 0.3 s\n"),
               "pipe.stabilisation_alpha", "is a plain number and takes no unit");
 }
 
@@ -488,9 +488,9 @@ TEST(LoadTrainErrors, OutOfRange) {
               "brake_valve.reg_max_opening", "must not exceed reg_seat_radius");
   ExpectError(Variant("    lap_band: 0.1 psi\n", "    lap_band: 0.6 psi\n"), "cars.ccu.lap_band",
               "must be below reapply_sensitivity");
-  ExpectError(Variant("    emergency_sensitivity: 3 psi\n", "    emergency_sensitivity: 1 psi\n"),
+  ExpectError(Variant("    emergency_sensitivity: 8 psi\n", "    emergency_sensitivity: 1 psi\n"),
               "cars.ccu.emergency_sensitivity", "must exceed apply_sensitivity");
-  ExpectError(Variant("  stabilisation_alpha: 0.1\n", "  stabilisation_alpha: -0.1\n"),
+  ExpectError(Variant("  stabilisation_alpha: 0.3\n", "  stabilisation_alpha: -0.1\n"),
               "pipe.stabilisation_alpha", "must be in 0..1");
   ExpectError(Variant("  pipe_length: 22 m\n", "  pipe_length: -22 m\n"), "locomotive.pipe_length",
               "must be > 0");

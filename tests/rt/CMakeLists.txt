@@ -1,1 +1,5 @@
-# rt tests (added with the real-time loop)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/simulate_test.cc)
+  brake_hil_add_gtest(simulate_test SOURCES simulate_test.cc LIBS rt_sim config models)
+  target_compile_definitions(simulate_test PRIVATE BRAKE_HIL_BINARY="$<TARGET_FILE:brake-hil>")
+  add_dependencies(simulate_test brake-hil)
+endif()
