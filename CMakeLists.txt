@@ -15,6 +15,16 @@ if(BRAKE_HIL_WERROR)
   add_compile_options(-Werror)
 endif()
 
+# Link-time optimisation in Release: the coupled step calls small functions across the model
+# translation units (CCU rates, orifice flows) once per car per stage.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  include(CheckIPOSupported)
+  check_ipo_supported(RESULT brake_hil_ipo OUTPUT brake_hil_ipo_msg)
+  if(brake_hil_ipo)
+    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+  endif()
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # Layering (enforced by target links): models -> Eigen only; config -> models + yaml-cpp;

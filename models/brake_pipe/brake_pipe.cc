@@ -110,9 +110,8 @@ BrakePipe::BrakePipe(const BrakePipeParams& params) : params_(params) {
   std::vector<double> off_int(off.begin() + 1, off.end() - 1);
   m_interior_.Factor(d_int, off_int);
 
-  diffusion_per_h_.resize(ne);
-  for (size_t e = 0; e < ne; ++e)
-    diffusion_per_h_[e] = params_.stabilisation_alpha * wave_speed_m_per_s_ * 0.5;  // nu/h
+  // nu_e / h_e = alpha c / 2: the same for every element (see CalcDerivatives).
+  diffusion_per_h_ = params_.stabilisation_alpha * wave_speed_m_per_s_ * 0.5;
 
   leak_fraction_per_s_ = params_.leak_fraction_per_s;
   leak_area_m2_ = params_.leak_area_m2;
@@ -185,55 +184,54 @@ void BrakePipe::CalcDerivatives(const double* p, const double* q_state, double h
   const int n = num_nodes_;
   double* q = ws->q.data();
   double* flux = ws->flux.data();
+  double* inv_p = ws->inv_p.data();
   double* rp = pdot;  // assemble Q_p in place, then solve
   double* rq = ws->rhs_q.data();
   for (int i = 1; i < n - 1; ++i) q[i] = q_state[i];
   q[0] = HeadQ(head_inflow_kg_s);
   q[n - 1] = RearQ(p[n - 1]);
-  double* inv_p = ws->inv_p.data();
   for (int i = 0; i < n; ++i) {
     inv_p[i] = 1.0 / p[i];
     flux[i] = q[i] * q[i] * inv_p[i];  // q u: group representation of the convective term
-    rp[i] = 0.0;
-    rq[i] = 0.0;
   }
   const double rt = rt_;
-  const auto& h = params_.element_length_m;
-  const double rt_over_a = rt / area_m2_;
-  const double inv_rt = 1.0 / rt;
-  // Element loop (eq 17). For linear elements int N_i dN_j/dx dx = +-1/2 independent of h.
-  for (int e = 0; e < n - 1; ++e) {
-    const int a = e, b = e + 1;
-    const double dq = q[b] - q[a];
-    rp[a] -= 0.5 * dq;
-    rp[b] -= 0.5 * dq;
-    const double mom = 0.5 * ((flux[b] - flux[a]) + rt * (p[b] - p[a]));
-    rq[a] -= mom;
-    rq[b] -= mom;
-    // Stabilisation: artificial diffusion nu_e d2/dx2 on p and q (weak form
-    // -nu int dN_i/dx du/dx). nu_e = alpha c h_e / 2 is the smallest upwind-like viscosity
-    // that damps the Galerkin scheme's dispersive wiggles behind an emergency front; it is
-    // flux-form, so it changes no mass (sum over rows is zero).
-    const double k = diffusion_per_h_[e];
-    if (k > 0.0) {
-      const double dp_diff = k * (p[b] - p[a]);
-      rp[a] += dp_diff;
-      rp[b] -= dp_diff;
-      const double dq_diff = k * dq;
-      rq[a] += dq_diff;
-      rq[b] -= dq_diff;
-    }
-    if (has_leak_) {
-      // Average-density approach: the element leaks from its mean pressure, and the leak is
-      // spread uniformly over the element (int N_i dx = h/2 per node).
-      const double p_avg = 0.5 * (p[a] + p[b]);
-      const double m_leak = leak_fraction_per_s_[e] * area_m2_ * h[e] * p_avg / rt +
-                            OrificeMassFlow(leak_area_m2_[e], p_avg, params_.atmosphere_pa, inv_rt);
-      const double s = 0.5 * rt_over_a * m_leak;
-      rp[a] -= s;
-      rp[b] -= s;
+  const double k = diffusion_per_h_;
+  // Assembled rows of eq 17 for linear elements. int N_i dN_j/dx dx = +-1/2 whatever h, so
+  // each row is a centred difference of the nodal values (the h's live in M):
+  //   Q_p,i = -(q_{i+1} - q_{i-1}) / 2
+  //   Q_q,i = -((qu)_{i+1} - (qu)_{i-1}) / 2 - R T (p_{i+1} - p_{i-1}) / 2
+  // Stabilisation (added to eq 17): artificial diffusion nu_e d2/dx2 on p and q, weak form
+  // -nu_e int dN_i/dx du/dx dx, with nu_e = alpha c h_e / 2 (alpha = 1 would be first-order
+  // upwinding); nu_e / h_e = alpha c / 2 = k is the same on every element. Why: with p and q
+  // collocated on the same linear nodes, the Galerkin gradient terms do not see an odd/even
+  // (checkerboard) pattern, so a strong point sink at a node (a car's emergency vent) excites
+  // an undamped 2h mode that runs ahead of the physical front. alpha = 0.3 (config) is the
+  // least tried value that removes it; the half-amplitude front speed changes by < 2 %
+  // (tests/models/brake_pipe_test.cc). The term is in flux form, so it moves no mass (the row
+  // sums of the diffusion matrix are zero).
+  rp[0] = -0.5 * (q[1] - q[0]) + k * (p[1] - p[0]);
+  rp[n - 1] = -0.5 * (q[n - 1] - q[n - 2]) - k * (p[n - 1] - p[n - 2]);
+  for (int i = 1; i < n - 1; ++i) {
+    rp[i] = -0.5 * (q[i + 1] - q[i - 1]) + k * (p[i + 1] - 2.0 * p[i] + p[i - 1]);
+    rq[i] = -0.5 * ((flux[i + 1] - flux[i - 1]) + rt * (p[i + 1] - p[i - 1])) +
+            k * (q[i + 1] - 2.0 * q[i] + q[i - 1]);
+  }
+  if (has_leak_) {
+    // Average-density approach: each element leaks from its mean pressure, and the leak is
+    // spread uniformly over the element (int N_i dx = h/2 per node).
+    const auto& h = params_.element_length_m;
+    const double half_rt_over_a = 0.5 * rt / area_m2_;
+    const double inv_rt = 1.0 / rt;
+    for (int e = 0; e < n - 1; ++e) {
+      const double p_avg = 0.5 * (p[e] + p[e + 1]);
+      const double m_leak =
+          leak_fraction_per_s_[e] * area_m2_ * h[e] * p_avg * inv_rt +
+          OrificeMassFlow(leak_area_m2_[e], p_avg, params_.atmosphere_pa, inv_rt);
+      rp[e] -= half_rt_over_a * m_leak;
+      rp[e + 1] -= half_rt_over_a * m_leak;
     }
   }
+  const double rt_over_a = rt / area_m2_;
   if (node_outflow_kg_s != nullptr) {
     for (int i = 0; i < n; ++i) rp[i] -= rt_over_a * node_outflow_kg_s[i];
   }

@@ -116,7 +116,7 @@ class BrakePipe {
   double re_per_q_{0.0};         // Re = re_per_q * |q|
   double friction_per_fq2_{0.0};  // friction source = -f q|q| / (2 d p)
   std::vector<double> node_x_m_;
-  std::vector<double> diffusion_per_h_;  // nu_e / h_e
+  double diffusion_per_h_{0.0};  // nu_e / h_e (uniform)
   std::vector<double> leak_fraction_per_s_;
   std::vector<double> leak_area_m2_;
   bool has_leak_{false};

@@ -190,12 +190,16 @@ void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
   // Eq 34 with a moving piston: V dP/dt = RT mdot - P dV/dt, dV/dt = A_p^2/k dP/dt while the
   // piston strokes against its return spring.
   const double m_bc = aux_bc + er_bc - bc_atm;
-  const double raw =
-      ((x.bc_pa - atm) * p.piston_area_m2 - p.return_spring_preload_n) * inv_spring_rate_;
-  double capacitance =
-      p.bc_clearance_volume_m3 + p.piston_area_m2 * std::clamp(raw, 0.0, p.piston_travel_m);
-  if (raw > 0.0 && raw < p.piston_travel_m) capacitance += x.bc_pa * piston_a2_over_k_;
-  r->bc_dot = m_bc == 0.0 ? 0.0 : rt_ * m_bc / capacitance;
+  if (m_bc == 0.0) {
+    r->bc_dot = 0.0;  // lap, or an exhausted cylinder in release
+  } else {
+    const double raw =
+        ((x.bc_pa - atm) * p.piston_area_m2 - p.return_spring_preload_n) * inv_spring_rate_;
+    double capacitance =
+        p.bc_clearance_volume_m3 + p.piston_area_m2 * std::clamp(raw, 0.0, p.piston_travel_m);
+    if (raw > 0.0 && raw < p.piston_travel_m) capacitance += x.bc_pa * piston_a2_over_k_;
+    r->bc_dot = rt_ * m_bc / capacitance;
+  }
   r->pipe_outflow_kg_s = bp_aux + bp_er + bp_qac + bp_qs + bp_atm;
 }
 

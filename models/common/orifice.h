@@ -6,7 +6,7 @@ namespace brake_hil::models {
 
 /// Series combination of two orifices (paper eqs 36, 37, 48): A = A1 A2 / sqrt(A1^2 + A2^2).
 /// Returns 0 when either area is 0.
-inline double SeriesArea(double a1_m2, double a2_m2) noexcept {
+[[gnu::always_inline]] inline double SeriesArea(double a1_m2, double a2_m2) noexcept {
   if (a1_m2 <= 0.0 || a2_m2 <= 0.0) return 0.0;
   return a1_m2 * a2_m2 / std::sqrt(a1_m2 * a1_m2 + a2_m2 * a2_m2);
 }
@@ -22,7 +22,7 @@ inline constexpr double kOrificeLinearBandPa = 50.0;
 /// which is algebraically 0.6 A sign(P_u - P_d) sqrt(|P_u^2 - P_d^2| / (R T)). Valid for
 /// subsonic and sonic flow alike (the paper's reason for choosing it). Pressures absolute, Pa;
 /// `inv_rt` = 1 / (R_g Theta), kg/J (passed as a reciprocal: no division on the hot path).
-inline double OrificeMassFlow(double area_m2, double p_up_pa, double p_down_pa,
+[[gnu::always_inline]] inline double OrificeMassFlow(double area_m2, double p_up_pa, double p_down_pa,
                               double inv_rt) noexcept {
   const double dp = p_up_pa - p_down_pa;
   if (dp == 0.0) return 0.0;  // equalised chambers are common (charged train): skip the sqrt
