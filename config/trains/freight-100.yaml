@@ -124,8 +124,9 @@ brake_valve:
   cutoff_diameter: 30 mm
   # assumed: emergency vent at the head, ~25 mm bore
   vent_valve_area: 500 mm2
-  # assumed: ER vented in emergency much faster than at the service rate
-  er_vent_area: 20 mm2
+  # assumed: in emergency the ER is vented with the pipe (so the relay stays out of supply, as
+  # the paper explains); 60 mm2 empties the 1300 in3 ER in ~4 s
+  er_vent_area: 60 mm2
 
 cars:
   # 100 cars
@@ -143,9 +144,10 @@ cars:
     emergency_volume: 3000 in3
     # assumed: quick-action (emergency piston) chamber
     qac_volume: 60 in3
-    # assumed: quick-service bulb. Bounded local draw: 10 in3 of pipe air per application, a
-    # ~1 psi local dip on a 60-ft car's 885 in3 of pipe. 20 in3 made the serial quick-service
-    # wave strong enough to reflect off the closed rear and release cars on a minimum reduction.
+    # assumed: quick-service bulb, a closed volume filled from the pipe on entering application
+    # and vented only in release: a bounded local draw of 10 in3 of pipe air per application,
+    # ~1 psi on a 60-ft car's 885 in3 of pipe. Checked on freight-100 (1 and 8 elements per
+    # car): a minimum reduction keeps all 100 cars applied.
     quick_service_volume: 10 in3
     # assumed: cylinder, pipe bracket and piping volume at zero piston travel
     bc_clearance_volume: 150 in3
@@ -179,7 +181,7 @@ cars:
     release_area: 8 mm2
     # assumed: pipe -> quick-service volume; fills the bulb in ~0.1 s
     quick_service_area: 5 mm2
-    # assumed: quick-service volume vent
+    # assumed: quick-service volume vent (release position only): empties the bulb in ~10 s
     quick_service_vent_area: 0.5 mm2
     # assumed: aux -> cylinder in emergency
     emergency_aux_area: 30 mm2
@@ -193,8 +195,8 @@ cars:
     lap_band: 0.1 psi
     # assumed: aux over pipe that moves lap back to apply (<= apply_sensitivity)
     reapply_sensitivity: 0.3 psi
-    # assumed: pipe over aux that releases (ABD direct release needs ~1.5-2 psi; 2 psi keeps
-    # the pipe's pressure waves from releasing cars on a minimum reduction)
+    # assumed: pipe over aux that releases (ABD direct release: ~1.5-2 psi). At 2 psi a minimum
+    # reduction on freight-100 keeps every car applied with 1 and with 8 elements per car.
     release_sensitivity: 2.0 psi
     # assumed: QAC over pipe that trips the emergency piston. At 3 psi the doubled service front
     # at the closed rear end tripped the last car; at 8 psi a full service trips no car and the

@@ -149,10 +149,12 @@ void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
   const double atm = p.atmosphere_pa;
   double bp_aux = 0.0, bp_er = 0.0, bp_qac = 0.0, bp_qs = 0.0, bp_atm = 0.0;
   double aux_bc = 0.0, er_bc = 0.0, bc_atm = 0.0, qac_atm = 0.0;
-  // The quick-service volume sits at atmosphere except after an application: skip the
-  // orifice (and its square root) when there is nothing to vent.
-  const double qs_atm =
-      x.qs_pa != atm ? OrificeMassFlow(p.quick_service_vent_area_m2, x.qs_pa, atm, inv_rt) : 0.0;
+  // The quick-service volume is vented only in release (so it is empty, ready for the next
+  // application); in application it is a closed bulb that fills from the pipe, which is what
+  // bounds the quick-service draw to one bulb of pipe air.
+  const double qs_atm = (d.mode == CcuMode::kRelease && x.qs_pa != atm)
+                            ? OrificeMassFlow(p.quick_service_vent_area_m2, x.qs_pa, atm, inv_rt)
+                            : 0.0;
   switch (d.mode) {
     case CcuMode::kRelease:
       // Charging chokes pass air both ways: when the pipe falls slowly (leak) the reservoirs
@@ -164,10 +166,13 @@ void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
       break;
     case CcuMode::kApply:
       aux_bc = std::max(0.0, OrificeMassFlow(p.service_area_m2, x.aux_pa, x.bc_pa, inv_rt));
-      bp_qac = OrificeMassFlow(p.qac_charging_area_m2, bp, x.qac_pa, inv_rt);
-      // In application the QAC is vented through the service piston (ABD dissipation): this is
-      // what keeps a service-rate reduction from tripping the emergency piston.
-      qac_atm = OrificeMassFlow(p.qac_dissipation_area_m2, x.qac_pa, atm, inv_rt);
+      // In application the QAC is no longer charged from the pipe; it may only fall: back
+      // through its choke and, while above the pipe, to atmosphere through the service piston
+      // (ABD dissipation). This is what keeps a service-rate reduction from tripping the
+      // emergency piston, and it stops by itself once the QAC is down to the pipe, so a car
+      // held in application (aux equalised with the cylinder above the pipe) leaks nothing.
+      bp_qac = std::min(0.0, OrificeMassFlow(p.qac_charging_area_m2, bp, x.qac_pa, inv_rt));
+      if (x.qac_pa > bp) qac_atm = OrificeMassFlow(p.qac_dissipation_area_m2, x.qac_pa, atm, inv_rt);
       if (d.quick_service_active)
         bp_qs = std::max(0.0, OrificeMassFlow(p.quick_service_area_m2, bp, x.qs_pa, inv_rt));
       break;

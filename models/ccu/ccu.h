@@ -33,12 +33,12 @@ struct CcuParams {
   double aux_charging_area_m2{0.0};   ///< pipe <-> aux, release position (both ways)
   double er_charging_area_m2{0.0};    ///< pipe <-> emergency reservoir, release position
   double qac_charging_area_m2{0.0};   ///< pipe <-> quick-action chamber (all but emergency)
-  double qac_dissipation_area_m2{0.0};  ///< QAC to atmosphere while in service application
+  double qac_dissipation_area_m2{0.0};  ///< QAC to atmosphere in application, while above pipe
   double qac_blowdown_area_m2{0.0};   ///< QAC to atmosphere in emergency (vent valve timer)
   double service_area_m2{0.0};        ///< aux -> cylinder in service application
   double release_area_m2{0.0};        ///< cylinder -> atmosphere (retainer direct exhaust)
   double quick_service_area_m2{0.0};  ///< pipe -> quick-service volume
-  double quick_service_vent_area_m2{0.0};  ///< quick-service volume -> atmosphere
+  double quick_service_vent_area_m2{0.0};  ///< quick-service volume -> atmosphere (release)
   double emergency_aux_area_m2{0.0};  ///< aux -> cylinder in emergency
   double emergency_er_area_m2{0.0};   ///< emergency reservoir -> cylinder in emergency
   double vent_valve_area_m2{0.0};     ///< pipe -> atmosphere while the vent valve is open

@@ -228,7 +228,10 @@ void Valve26c::Calc(const Valve26cState& x, const HandleCommand& cmd, double p_b
   const double x11 = RelayDisplacement(p_er - p13);
   double supply, exhaust;
   RelayAreas(x11, &supply, &exhaust);
-  const double a33 = CutoffArea(p13);
+  // In emergency the 26C cuts the relay off the pipe (the cut-off valve's pilot is exhausted
+  // with the vent valve): otherwise the relay, seeing the ER vented more slowly than the pipe,
+  // would feed main-reservoir air into a pipe that is being dumped.
+  const double a33 = emergency ? 0.0 : CutoffArea(p13);
   out->p13_pa = p13;
   out->x11_m = x11;
   out->cutoff_area_m2 = a33;

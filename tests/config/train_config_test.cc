@@ -181,7 +181,7 @@ TEST(LoadTrain, Freight100) {
   EXPECT_NEAR(v.cutoff_max_opening_m, 3e-3, 1e-15);
   EXPECT_NEAR(v.cutoff_diameter_m, 0.03, 1e-15);
   EXPECT_NEAR(v.vent_valve_area_m2, 500e-6, 1e-18);
-  EXPECT_NEAR(v.er_vent_area_m2, 20e-6, 1e-18);
+  EXPECT_NEAR(v.er_vent_area_m2, 60e-6, 1e-18);
 
   // Cars.
   ASSERT_EQ(ab.cars.size(), 100u);

@@ -1,0 +1,202 @@
+// Whole-train behaviour of freight-100 (config/trains/freight-100.yaml) under the shipped
+// scenarios (config/scenarios/*.yaml), run with rt::RunScenario exactly as `brake-hil
+// simulate` does (no CSV). Expected values are the standard North American freight brake
+// behaviour for a 90 psi pipe: 26 psi full-service reduction equalising at ~64 psig,
+// emergency at 74-77 psig, a minimum reduction applies every car, no undesired emergency.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "config/loader/scenario.h"
+#include "config/loader/train_config.h"
+#include "models/air_brake/air_brake_system.h"
+#include "models/common/units.h"
+#include "rt/sim/simulate.h"
+
+namespace brake_hil {
+namespace {
+
+using models::AirBrakeSystem;
+using models::CcuMode;
+using models::PaAbsToPsig;
+
+std::string SourceDir() {
+  const char* s = std::getenv("BRAKE_HIL_SOURCE_DIR");
+  return s != nullptr && *s != '\0' ? std::string(s) : std::string(".");
+}
+
+const config::TrainConfig& Freight100() {
+  static const config::TrainConfig cfg =
+      config::LoadTrain(SourceDir() + "/config/trains/freight-100.yaml");
+  return cfg;
+}
+
+struct ScenarioRun {
+  std::unique_ptr<AirBrakeSystem> system;
+  rt::SimulateSummary summary;
+  double bc_min_psig{1e300}, bc_max_psig{-1e300};
+};
+
+ScenarioRun RunScenarioNamed(const std::string& scenario_name) {
+  const config::Scenario sc =
+      config::LoadScenario(SourceDir() + "/config/scenarios/" + scenario_name + ".yaml");
+  ScenarioRun r;
+  r.system = std::make_unique<AirBrakeSystem>(Freight100().air_brake);
+  r.summary = rt::RunScenario(r.system.get(), sc, rt::SimulateOptions{}, nullptr);
+  for (int c = 0; c < r.system->num_cars(); ++c) {
+    const double bc = PaAbsToPsig(r.system->car_state(c).bc_pa);
+    r.bc_min_psig = std::min(r.bc_min_psig, bc);
+    r.bc_max_psig = std::max(r.bc_max_psig, bc);
+  }
+  std::printf(
+      "[measured] %s: %.1f s in %.2f s wall; cylinders %.2f..%.2f psig; %d cars applied, "
+      "%d went to emergency; rear 5 psi drop at %.3f s, rear emergency at %.3f s\n",
+      scenario_name.c_str(), r.summary.simulated_s, r.summary.wall_s, r.bc_min_psig, r.bc_max_psig,
+      r.summary.cars_applied, r.summary.cars_in_emergency, r.summary.rear_5psi_drop_s,
+      r.summary.rear_emergency_s);
+  EXPECT_FALSE(r.summary.model_failed);
+  return r;
+}
+
+// Each scenario is run once per test program (full-service serves two tests).
+const ScenarioRun& RunNamed(const std::string& scenario_name) {
+  static std::map<std::string, ScenarioRun> runs;
+  auto it = runs.find(scenario_name);
+  if (it == runs.end()) it = runs.emplace(scenario_name, RunScenarioNamed(scenario_name)).first;
+  return it->second;
+}
+
+TEST(TrainBehaviourTest, FullServiceEqualisesEveryCarAt64PsigWithoutEmergency) {
+  const ScenarioRun& r = RunNamed("full-service");
+  EXPECT_EQ(r.summary.cars_in_emergency, 0);
+  for (int c = 0; c < r.system->num_cars(); ++c) {
+    EXPECT_NEAR(PaAbsToPsig(r.system->car_state(c).bc_pa), 64.0, 2.0) << "car " << c + 1;
+    EXPECT_NE(r.system->car_discrete(c).mode, CcuMode::kRelease) << "car " << c + 1;
+  }
+  EXPECT_EQ(r.summary.cars_applied, r.system->num_cars());
+}
+
+// MODEL PROBLEM (fails): after a full service the pipe must settle at the ER pressure
+// (64 psig) along the train, with every car lapped and the brake valve supplying nothing (a
+// tight train). Measured: from ~60 s all 100 cars stay in kApply (aux and cylinder equalise at
+// 64 psig before aux is within the 0.1 psi lap band of the pipe), and in apply each car's QAC
+// is fed from the pipe and vented to atmosphere at the same time (ccu_test:
+// HeldReductionDrawsNoAirFromThePipeOnceSettled). The pipe keeps falling: at 250 s the head is
+// at 61.0 psig, the rear at 29.3 psig, and the valve feeds +0.071 kg/s of main-reservoir air
+// into the pipe continuously. Cylinders are unaffected (63.9-64.0 psig).
+TEST(TrainBehaviourTest, FullServicePipeSettlesAt64PsigAndEveryCarLaps) {
+  const ScenarioRun& r = RunNamed("full-service");
+  const AirBrakeSystem& s = *r.system;
+  int in_apply = 0;
+  for (int c = 0; c < s.num_cars(); ++c) in_apply += s.car_discrete(c).mode == CcuMode::kApply;
+  const double rear = PaAbsToPsig(s.bp_car_pa(s.num_cars() - 1));
+  const double flow = s.ValveOutputs().pipe_inflow_kg_s;
+  std::printf(
+      "[measured] full service at 250 s: ER %.2f psig, head pipe %.2f psig, rear pipe "
+      "%.2f psig, %d cars in apply, head flow %.4f kg/s\n",
+      PaAbsToPsig(s.er_pa()), PaAbsToPsig(s.bp_head_pa()), rear, in_apply, flow);
+  for (int c = 0; c < s.num_cars(); c += 11)
+    EXPECT_NEAR(PaAbsToPsig(s.bp_car_pa(c)), 64.0, 2.0) << "car " << c + 1;
+  EXPECT_NEAR(rear, 64.0, 2.0);
+  EXPECT_EQ(in_apply, 0);
+  // 5 g/s would be a leaky train (the whole train's QAC volume is 100 x 1 L).
+  EXPECT_LT(std::fabs(flow), 0.005);
+}
+
+TEST(TrainBehaviourTest, EmergencyAppliesEveryCarAt74To77PsigAndReachesTheRearIn6To8s) {
+  const ScenarioRun& r = RunNamed("emergency");
+  EXPECT_EQ(r.summary.cars_in_emergency, r.system->num_cars());
+  for (int c = 0; c < r.system->num_cars(); ++c) {
+    const double bc = PaAbsToPsig(r.system->car_state(c).bc_pa);
+    EXPECT_GT(bc, 74.0) << "car " << c + 1;
+    EXPECT_LT(bc, 77.0) << "car " << c + 1;
+  }
+  // Handle to emergency at 10 s; a 100-car (1.8 km) train's emergency front runs at roughly
+  // 250-300 m/s (AAR practice: ~6-8 s head to rear).
+  ASSERT_GT(r.summary.rear_emergency_s, 0.0);
+  const double delay = r.summary.rear_emergency_s - 10.0;
+  EXPECT_GE(delay, 6.0);
+  EXPECT_LE(delay, 8.0);
+}
+
+TEST(TrainBehaviourTest, MinimumReductionAppliesEveryCarWithoutEmergency) {
+  const ScenarioRun& r = RunNamed("minimum-reduction");
+  EXPECT_EQ(r.summary.cars_in_emergency, 0);
+  EXPECT_EQ(r.summary.cars_applied, r.system->num_cars());
+  for (int c = 0; c < r.system->num_cars(); ++c) {
+    EXPECT_GT(PaAbsToPsig(r.system->car_state(c).bc_pa), 3.0) << "car " << c + 1;
+    EXPECT_NE(r.system->car_discrete(c).mode, CcuMode::kRelease) << "car " << c + 1;
+  }
+}
+
+TEST(TrainBehaviourTest, ReleaseAfterFullServiceReleasesAndRecharges) {
+  const ScenarioRun& r = RunNamed("release-after-full-service");
+  const AirBrakeSystem& s = *r.system;
+  EXPECT_EQ(r.summary.cars_in_emergency, 0);
+  int not_released = 0;
+  for (int c = 0; c < s.num_cars(); ++c) {
+    EXPECT_LT(PaAbsToPsig(s.car_state(c).bc_pa), 1.0) << "car " << c + 1;
+    not_released += s.car_discrete(c).mode != CcuMode::kRelease;
+  }
+  EXPECT_EQ(not_released, 0);
+  const double feed = s.valve().params().feed_valve_pa;
+  const double rear = s.bp_car_pa(s.num_cars() - 1);
+  std::printf("[measured] release: rear pipe %.3f psig, ER %.4f psig at %.0f s\n",
+              PaAbsToPsig(rear), PaAbsToPsig(s.er_pa()), s.time_s());
+  EXPECT_NEAR(rear, feed, models::PsiToPa(2.0));
+  EXPECT_NEAR(s.er_pa(), feed, models::PsiToPa(0.3));
+}
+
+TEST(TrainBehaviourTest, LeakOfPoint3BarPerMinutePerCarNeverAppliesABrake) {
+  config::TrainConfig cfg = Freight100();
+  // 0.3 bar/min on every car's pipe, as the loader turns `leak_per_car: {mode: rate}` into a
+  // fraction of the element's mass per second (relative to the feed valve pressure).
+  cfg.leak_fraction_per_s = 30000.0 / 60.0 / cfg.air_brake.valve.feed_valve_pa;
+  config::ResizeTrain(&cfg, 100, 1);
+  AirBrakeSystem s(cfg.air_brake);
+  s.SetCharged();
+  s.set_handle(models::HandleCommand{models::HandlePosition::kRelease, 0.0});
+  const std::int64_t steps = std::llround(250.0 / s.step_s());
+  std::int64_t first_bad_step = -1;
+  int first_bad_car = -1;
+  double min_rear = 1e300;
+  for (std::int64_t k = 1; k <= steps; ++k) {
+    ASSERT_EQ(s.Step(), models::StepStatus::kOk);
+    for (int c = 0; c < s.num_cars() && first_bad_step < 0; ++c) {
+      if (s.car_discrete(c).mode != CcuMode::kRelease) {
+        first_bad_step = k;
+        first_bad_car = c;
+      }
+    }
+    min_rear = std::min(min_rear, s.bp_car_pa(s.num_cars() - 1));
+  }
+  const double feed = s.valve().params().feed_valve_pa;
+  double max_bc = 0.0;
+  for (int c = 0; c < s.num_cars(); ++c)
+    max_bc = std::max(max_bc, PaAbsToPsig(s.car_state(c).bc_pa));
+  const models::Valve26cOutputs out = s.ValveOutputs();
+  std::printf(
+      "[measured] leak 0.3 bar/min/car, 250 s in release: head %.3f psig, rear pipe "
+      "%.3f psig (lowest %.3f), gradient %.3f psi; head flow %.4f kg/s; max cylinder "
+      "%.3f psig\n",
+      PaAbsToPsig(s.bp_head_pa()), PaAbsToPsig(s.bp_car_pa(s.num_cars() - 1)),
+      PaAbsToPsig(min_rear), models::PaToPsi(s.bp_head_pa() - s.bp_car_pa(99)),
+      out.pipe_inflow_kg_s, max_bc);
+  EXPECT_EQ(first_bad_step, -1) << "car " << first_bad_car + 1 << " left release at t = "
+                                << static_cast<double>(first_bad_step) * s.step_s() << " s";
+  EXPECT_LT(max_bc, 1.0);
+  // The leak is real: the valve feeds it, and the pipe falls along the train.
+  EXPECT_GT(out.pipe_inflow_kg_s, 0.0);
+  EXPECT_LT(s.bp_car_pa(s.num_cars() - 1), s.bp_head_pa());
+  EXPECT_LT(s.bp_car_pa(s.num_cars() - 1), feed);
+}
+
+}  // namespace
+}  // namespace brake_hil
