@@ -2,14 +2,13 @@
 // This file is the only place that wires configuration, models and (later) drivers together;
 // it catches configuration errors once and maps them to exit status 2.
 
+#include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
-
-#include <CLI/CLI.hpp>
 
 #include "config/loader/scenario.h"
 #include "config/loader/train_config.h"
@@ -39,10 +38,10 @@ void PrintSummary(const brake_hil::rt::SimulateSummary& s, const std::string& ou
               s.wall_s, s.realtime_ratio, static_cast<long long>(s.steps));
   if (s.rear_5psi_drop_s >= 0.0) {
     if (s.first_application_s >= 0.0) {
-      std::printf("rear car's pipe first 5 psi below feed at t = %.3f s (%.3f s after the first "
-                  "application at %.3f s)\n",
-                  s.rear_5psi_drop_s, s.rear_5psi_drop_s - s.first_application_s,
-                  s.first_application_s);
+      std::printf(
+          "rear car's pipe first 5 psi below feed at t = %.3f s (%.3f s after the first "
+          "application at %.3f s)\n",
+          s.rear_5psi_drop_s, s.rear_5psi_drop_s - s.first_application_s, s.first_application_s);
     } else {
       std::printf("rear car's pipe first 5 psi below feed at t = %.3f s\n", s.rear_5psi_drop_s);
     }
@@ -127,8 +126,7 @@ int main(int argc, char** argv) {
   sim->add_option("--train", train, "train file (config/trains/*.yaml)")->capture_default_str();
   sim->add_option("--scenario", scenario, "scenario file (config/scenarios/*.yaml)")
       ->capture_default_str();
-  sim->add_option("--out", out, "CSV output ('-' for stdout, '' for none)")
-      ->capture_default_str();
+  sim->add_option("--out", out, "CSV output ('-' for stdout, '' for none)")->capture_default_str();
   sim->add_option("--every", every, "CSV row period, s (a multiple of the model step)")
       ->capture_default_str();
 

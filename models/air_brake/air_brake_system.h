@@ -1,9 +1,8 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "models/brake_pipe/brake_pipe.h"
 #include "models/ccu/ccu.h"

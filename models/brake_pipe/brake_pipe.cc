@@ -69,8 +69,8 @@ void BrakePipe::SolveBoth(double* x, double* y) const noexcept {
 
 BrakePipe::BrakePipe(const BrakePipeParams& params) : params_(params) {
   const auto& h = params_.element_length_m;
-  Require(h.size() >= 2, "element_length_m needs at least 2 elements (got " +
-                             std::to_string(h.size()) + ")");
+  Require(h.size() >= 2,
+          "element_length_m needs at least 2 elements (got " + std::to_string(h.size()) + ")");
   for (double he : h) Require(he > 0.0 && std::isfinite(he), "element lengths must be > 0");
   Require(params_.inner_diameter_m > 0.0, "inner_diameter_m must be > 0");
   Require(params_.air_temperature_k > 150.0 && params_.air_temperature_k < 400.0,
@@ -123,8 +123,9 @@ BrakePipe::BrakePipe(const BrakePipeParams& params) : params_(params) {
   }
   for (size_t r = 0; r < params_.friction.size(); ++r) {
     Require(params_.friction[r].a > 0.0, "friction range a must be > 0");
-    if (r > 0) Require(params_.friction[r].re_upper > params_.friction[r - 1].re_upper,
-                       "friction ranges must have increasing re_upper");
+    if (r > 0)
+      Require(params_.friction[r].re_upper > params_.friction[r - 1].re_upper,
+              "friction ranges must have increasing re_upper");
   }
 }
 
@@ -140,7 +141,8 @@ BrakePipe::Workspace BrakePipe::MakeWorkspace() const {
 
 double BrakePipe::RearQ(double rear_p_pa) const noexcept {
   if (params_.rear_open_area_m2 <= 0.0) return 0.0;
-  return rt_ * OrificeMassFlow(params_.rear_open_area_m2, rear_p_pa, params_.atmosphere_pa, 1.0 / rt_) /
+  return rt_ *
+         OrificeMassFlow(params_.rear_open_area_m2, rear_p_pa, params_.atmosphere_pa, 1.0 / rt_) /
          area_m2_;
 }
 
@@ -224,9 +226,8 @@ void BrakePipe::CalcDerivatives(const double* p, const double* q_state, double h
     const double inv_rt = 1.0 / rt;
     for (int e = 0; e < n - 1; ++e) {
       const double p_avg = 0.5 * (p[e] + p[e + 1]);
-      const double m_leak =
-          leak_fraction_per_s_[e] * area_m2_ * h[e] * p_avg * inv_rt +
-          OrificeMassFlow(leak_area_m2_[e], p_avg, params_.atmosphere_pa, inv_rt);
+      const double m_leak = leak_fraction_per_s_[e] * area_m2_ * h[e] * p_avg * inv_rt +
+                            OrificeMassFlow(leak_area_m2_[e], p_avg, params_.atmosphere_pa, inv_rt);
       rp[e] -= half_rt_over_a * m_leak;
       rp[e + 1] -= half_rt_over_a * m_leak;
     }

@@ -1,9 +1,8 @@
 #pragma once
 
+#include <Eigen/Core>
 #include <array>
 #include <vector>
-
-#include <Eigen/Core>
 
 namespace brake_hil::models {
 
@@ -113,7 +112,7 @@ class BrakePipe {
   double area_m2_{0.0};
   double rt_{0.0};
   double wave_speed_m_per_s_{0.0};
-  double re_per_q_{0.0};         // Re = re_per_q * |q|
+  double re_per_q_{0.0};          // Re = re_per_q * |q|
   double friction_per_fq2_{0.0};  // friction source = -f q|q| / (2 d p)
   std::vector<double> node_x_m_;
   double diffusion_per_h_{0.0};  // nu_e / h_e (uniform)

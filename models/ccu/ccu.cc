@@ -53,7 +53,8 @@ Ccu::Ccu(const CcuParams& p) : params_(p) {
   if (p.quick_service_area_m2 < 0.0 || p.quick_service_vent_area_m2 < 0.0 ||
       p.qac_dissipation_area_m2 < 0.0)
     throw std::invalid_argument("CcuParams: orifice areas must be >= 0");
-  if (p.lap_band_pa >= p.reapply_sensitivity_pa || p.reapply_sensitivity_pa > p.apply_sensitivity_pa)
+  if (p.lap_band_pa >= p.reapply_sensitivity_pa ||
+      p.reapply_sensitivity_pa > p.apply_sensitivity_pa)
     throw std::invalid_argument(
         "CcuParams: need lap_band_pa < reapply_sensitivity_pa <= apply_sensitivity_pa "
         "(hysteresis against apply/lap chatter)");
@@ -172,7 +173,8 @@ void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
       // emergency piston, and it stops by itself once the QAC is down to the pipe, so a car
       // held in application (aux equalised with the cylinder above the pipe) leaks nothing.
       bp_qac = std::min(0.0, OrificeMassFlow(p.qac_charging_area_m2, bp, x.qac_pa, inv_rt));
-      if (x.qac_pa > bp) qac_atm = OrificeMassFlow(p.qac_dissipation_area_m2, x.qac_pa, atm, inv_rt);
+      if (x.qac_pa > bp)
+        qac_atm = OrificeMassFlow(p.qac_dissipation_area_m2, x.qac_pa, atm, inv_rt);
       if (d.quick_service_active)
         bp_qs = std::max(0.0, OrificeMassFlow(p.quick_service_area_m2, bp, x.qs_pa, inv_rt));
       break;
@@ -185,7 +187,8 @@ void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
       aux_bc = OrificeMassFlow(p.emergency_aux_area_m2, x.aux_pa, x.bc_pa, inv_rt);
       er_bc = std::max(0.0, OrificeMassFlow(p.emergency_er_area_m2, x.er_pa, x.bc_pa, inv_rt));
       qac_atm = OrificeMassFlow(p.qac_blowdown_area_m2, x.qac_pa, atm, inv_rt);
-      if (d.vent_open) bp_atm = std::max(0.0, OrificeMassFlow(p.vent_valve_area_m2, bp, atm, inv_rt));
+      if (d.vent_open)
+        bp_atm = std::max(0.0, OrificeMassFlow(p.vent_valve_area_m2, bp, atm, inv_rt));
       break;
   }
   r->aux_dot = rt_over_aux_ * (bp_aux - aux_bc);

@@ -19,7 +19,7 @@ struct CcuParams {
   double atmosphere_pa{101325.0};
   double aux_volume_m3{0.0};
   double emergency_volume_m3{0.0};
-  double qac_volume_m3{0.0};          ///< quick-action (emergency-piston) chamber
+  double qac_volume_m3{0.0};  ///< quick-action (emergency-piston) chamber
   double quick_service_volume_m3{0.0};
   // Brake cylinder: clearance volume plus piston swept volume; the piston moves once
   // (p - p_atm) * area exceeds the return spring preload, until it reaches `piston_travel_m`
@@ -30,25 +30,25 @@ struct CcuParams {
   double return_spring_preload_n{0.0};
   double return_spring_rate_n_per_m{0.0};
   // Chokes and ports.
-  double aux_charging_area_m2{0.0};   ///< pipe <-> aux, release position (both ways)
-  double er_charging_area_m2{0.0};    ///< pipe <-> emergency reservoir, release position
-  double qac_charging_area_m2{0.0};   ///< pipe <-> quick-action chamber (all but emergency)
-  double qac_dissipation_area_m2{0.0};  ///< QAC to atmosphere in application, while above pipe
-  double qac_blowdown_area_m2{0.0};   ///< QAC to atmosphere in emergency (vent valve timer)
-  double service_area_m2{0.0};        ///< aux -> cylinder in service application
-  double release_area_m2{0.0};        ///< cylinder -> atmosphere (retainer direct exhaust)
-  double quick_service_area_m2{0.0};  ///< pipe -> quick-service volume
+  double aux_charging_area_m2{0.0};        ///< pipe <-> aux, release position (both ways)
+  double er_charging_area_m2{0.0};         ///< pipe <-> emergency reservoir, release position
+  double qac_charging_area_m2{0.0};        ///< pipe <-> quick-action chamber (all but emergency)
+  double qac_dissipation_area_m2{0.0};     ///< QAC to atmosphere in application, while above pipe
+  double qac_blowdown_area_m2{0.0};        ///< QAC to atmosphere in emergency (vent valve timer)
+  double service_area_m2{0.0};             ///< aux -> cylinder in service application
+  double release_area_m2{0.0};             ///< cylinder -> atmosphere (retainer direct exhaust)
+  double quick_service_area_m2{0.0};       ///< pipe -> quick-service volume
   double quick_service_vent_area_m2{0.0};  ///< quick-service volume -> atmosphere (release)
-  double emergency_aux_area_m2{0.0};  ///< aux -> cylinder in emergency
-  double emergency_er_area_m2{0.0};   ///< emergency reservoir -> cylinder in emergency
-  double vent_valve_area_m2{0.0};     ///< pipe -> atmosphere while the vent valve is open
+  double emergency_aux_area_m2{0.0};       ///< aux -> cylinder in emergency
+  double emergency_er_area_m2{0.0};        ///< emergency reservoir -> cylinder in emergency
+  double vent_valve_area_m2{0.0};          ///< pipe -> atmosphere while the vent valve is open
   // Thresholds (pressure differences, Pa).
-  double apply_sensitivity_pa{0.0};    ///< aux - pipe that starts a service application
-  double lap_band_pa{0.0};             ///< aux - pipe below which the service piston laps
-  double reapply_sensitivity_pa{0.0};  ///< aux - pipe that moves it from lap back to apply
-  double release_sensitivity_pa{0.0};  ///< pipe - aux that releases
+  double apply_sensitivity_pa{0.0};      ///< aux - pipe that starts a service application
+  double lap_band_pa{0.0};               ///< aux - pipe below which the service piston laps
+  double reapply_sensitivity_pa{0.0};    ///< aux - pipe that moves it from lap back to apply
+  double release_sensitivity_pa{0.0};    ///< pipe - aux that releases
   double emergency_sensitivity_pa{0.0};  ///< QAC - pipe that trips the emergency piston
-  double vent_close_gauge_pa{0.0};     ///< vent valve closes when the QAC blows down to this
+  double vent_close_gauge_pa{0.0};       ///< vent valve closes when the QAC blows down to this
 };
 
 /// Continuous state of one CCU (absolute pressures) and its discrete mode.

@@ -22,8 +22,8 @@ inline constexpr double kOrificeLinearBandPa = 50.0;
 /// which is algebraically 0.6 A sign(P_u - P_d) sqrt(|P_u^2 - P_d^2| / (R T)). Valid for
 /// subsonic and sonic flow alike (the paper's reason for choosing it). Pressures absolute, Pa;
 /// `inv_rt` = 1 / (R_g Theta), kg/J (passed as a reciprocal: no division on the hot path).
-[[gnu::always_inline]] inline double OrificeMassFlow(double area_m2, double p_up_pa, double p_down_pa,
-                              double inv_rt) noexcept {
+[[gnu::always_inline]] inline double OrificeMassFlow(double area_m2, double p_up_pa,
+                                                     double p_down_pa, double inv_rt) noexcept {
   const double dp = p_up_pa - p_down_pa;
   if (dp == 0.0) return 0.0;  // equalised chambers are common (charged train): skip the sqrt
   const double adp = std::fabs(dp);

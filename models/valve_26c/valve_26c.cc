@@ -137,7 +137,7 @@ void Valve26c::RelayAreas(double x11, double* supply, double* exhaust) const noe
     *supply = kPi * p.relay_supply_diameter_m * (x11 - p.relay_x0_m);  // eq 61
   } else if (x11 < -p.relay_xi_m) {
     const double a14 = -kPi * p.relay_exhaust_diameter_m * (x11 + p.relay_xi_m);  // eq 69
-    *exhaust = SeriesArea(a14, p.relay_exhaust_orifice_m2);                      // A_EX
+    *exhaust = SeriesArea(a14, p.relay_exhaust_orifice_m2);                       // A_EX
   }
 }
 

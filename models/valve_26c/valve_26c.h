@@ -28,42 +28,42 @@ struct HandleCommand {
 struct Valve26cParams {
   double air_temperature_k{283.15};
   double atmosphere_pa{101325.0};
-  double main_reservoir_pa{0.0};      ///< P_mr, held constant (compressor governor)
-  double feed_valve_pa{0.0};          ///< regulating valve cut-off P_C in release
-  double minimum_reduction_pa{0.0};   ///< ER reduction at minimum reduction (differential)
+  double main_reservoir_pa{0.0};          ///< P_mr, held constant (compressor governor)
+  double feed_valve_pa{0.0};              ///< regulating valve cut-off P_C in release
+  double minimum_reduction_pa{0.0};       ///< ER reduction at minimum reduction (differential)
   double full_service_reduction_pa{0.0};  ///< ER reduction at full service (differential)
-  double er_volume_m3{0.0};           ///< V_eq
+  double er_volume_m3{0.0};               ///< V_eq
   // Regulating valve (eqs 36-37, 45-50).
-  double reg_diaphragm_area_m2{0.0};  ///< A_2,1
-  double reg_spring_rate_n_per_m{0.0};  ///< K_2,1
-  double reg_max_opening_m{0.0};      ///< X_C
-  double reg_seat_radius_m{0.0};      ///< r_0 (45 deg seat, eq 46 with l = r_0)
+  double reg_diaphragm_area_m2{0.0};      ///< A_2,1
+  double reg_spring_rate_n_per_m{0.0};    ///< K_2,1
+  double reg_max_opening_m{0.0};          ///< X_C
+  double reg_seat_radius_m{0.0};          ///< r_0 (45 deg seat, eq 46 with l = r_0)
   double reg_seat_inner_diameter_m{0.0};  ///< D_I (eq 47)
-  double reg_supply_orifice_m2{0.0};  ///< A_EQVS
-  double reg_exhaust_orifice_m2{0.0};  ///< A_EQVE
+  double reg_supply_orifice_m2{0.0};      ///< A_EQVS
+  double reg_exhaust_orifice_m2{0.0};     ///< A_EQVE
   // Relay valve (eqs 40-41, 61, 69).
-  double relay_diaphragm_area_m2{0.0};  ///< A_1,2
-  double relay_k11_n_per_m{0.0};  ///< exhaust valve spring
-  double relay_k12_n_per_m{0.0};  ///< diaphragm rod spring
-  double relay_k13_n_per_m{0.0};  ///< supply valve spring
-  double relay_kd_n_per_m{0.0};   ///< diaphragm stiffness
-  double relay_l11_n{0.0};        ///< exhaust spring preload
-  double relay_l12_n{0.0};        ///< rod spring preload
-  double relay_l13_n{0.0};        ///< supply spring preload
-  double relay_x0_m{0.0};         ///< rod-to-supply gap
-  double relay_xi_m{0.0};         ///< free travel to the exhaust valve
-  double relay_xs_m{0.0};         ///< supply stop
-  double relay_xe_m{0.0};         ///< exhaust stop
+  double relay_diaphragm_area_m2{0.0};   ///< A_1,2
+  double relay_k11_n_per_m{0.0};         ///< exhaust valve spring
+  double relay_k12_n_per_m{0.0};         ///< diaphragm rod spring
+  double relay_k13_n_per_m{0.0};         ///< supply valve spring
+  double relay_kd_n_per_m{0.0};          ///< diaphragm stiffness
+  double relay_l11_n{0.0};               ///< exhaust spring preload
+  double relay_l12_n{0.0};               ///< rod spring preload
+  double relay_l13_n{0.0};               ///< supply spring preload
+  double relay_x0_m{0.0};                ///< rod-to-supply gap
+  double relay_xi_m{0.0};                ///< free travel to the exhaust valve
+  double relay_xs_m{0.0};                ///< supply stop
+  double relay_xe_m{0.0};                ///< exhaust stop
   double relay_supply_diameter_m{0.0};   ///< D_1,6
   double relay_exhaust_diameter_m{0.0};  ///< D_1,4
   double relay_exhaust_orifice_m2{0.0};  ///< A_1,5 (sets the service rate of the pipe)
   // Brake pipe cut-off valve (eqs 43-44, 62).
-  double cutoff_area_atm_side_m2{0.0};   ///< A_3,1
+  double cutoff_area_atm_side_m2{0.0};       ///< A_3,1
   double cutoff_area_pressure_side_m2{0.0};  ///< A_3,2
-  double cutoff_spring_rate_n_per_m{0.0};  ///< K_3,1
-  double cutoff_preload_n{0.0};            ///< L_3,1
-  double cutoff_max_opening_m{0.0};        ///< X_B
-  double cutoff_diameter_m{0.0};           ///< D_3,3
+  double cutoff_spring_rate_n_per_m{0.0};    ///< K_3,1
+  double cutoff_preload_n{0.0};              ///< L_3,1
+  double cutoff_max_opening_m{0.0};          ///< X_B
+  double cutoff_diameter_m{0.0};             ///< D_3,3
   // Emergency: vent valve opens the pipe and the ER to atmosphere.
   double vent_valve_area_m2{0.0};
   double er_vent_area_m2{0.0};
@@ -80,13 +80,13 @@ enum class RelayState : std::uint8_t { kLap = 0, kSupply = 1, kExhaust = 2 };
 /// Everything the valve computes from (state, input, brake pipe pressure).
 struct Valve26cOutputs {
   double er_dot_pa_per_s{0.0};
-  double p13_pa{0.0};              ///< relay intermediate chamber (eq 42)
-  double x11_m{0.0};               ///< relay diaphragm displacement (eq 40)
-  double relay_area_m2{0.0};       ///< A_1,6 (supply) or A_EX (exhaust)
-  double cutoff_area_m2{0.0};      ///< A_3,3
-  double relay_flow_kg_s{0.0};     ///< -mdot_1,4: into the pipe through the cut-off valve
-  double vent_flow_kg_s{0.0};      ///< out of the pipe through the emergency vent valve
-  double pipe_inflow_kg_s{0.0};    ///< relay_flow - vent_flow (the stand's flow indicator)
+  double p13_pa{0.0};                ///< relay intermediate chamber (eq 42)
+  double x11_m{0.0};                 ///< relay diaphragm displacement (eq 40)
+  double relay_area_m2{0.0};         ///< A_1,6 (supply) or A_EX (exhaust)
+  double cutoff_area_m2{0.0};        ///< A_3,3
+  double relay_flow_kg_s{0.0};       ///< -mdot_1,4: into the pipe through the cut-off valve
+  double vent_flow_kg_s{0.0};        ///< out of the pipe through the emergency vent valve
+  double pipe_inflow_kg_s{0.0};      ///< relay_flow - vent_flow (the stand's flow indicator)
   double regulating_target_pa{0.0};  ///< P_C for the handle position
   RelayState relay_state{RelayState::kLap};
   bool cutoff_open{false};

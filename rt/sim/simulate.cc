@@ -56,9 +56,9 @@ std::int64_t StepsPerRow(double every_s, double step_s) {
   const double ratio = every_s / step_s;
   const double rounded = std::round(ratio);
   if (rounded < 1.0 || std::fabs(ratio - rounded) > 1e-6 * rounded)
-    throw config::ConfigError("(command line)", "--every",
-                              "must be a whole multiple of the model step (" +
-                                  std::to_string(step_s) + " s)");
+    throw config::ConfigError(
+        "(command line)", "--every",
+        "must be a whole multiple of the model step (" + std::to_string(step_s) + " s)");
   return static_cast<std::int64_t>(rounded);
 }
 
@@ -68,7 +68,8 @@ SimulateSummary RunScenario(AirBrakeSystem* system, const config::Scenario& scen
   s.SetCharged();
   const double dt = s.step_s();
   const std::int64_t steps_per_row = StepsPerRow(options.every_s, dt);
-  const std::int64_t total_steps = static_cast<std::int64_t>(std::llround(scenario.duration_s / dt));
+  const std::int64_t total_steps =
+      static_cast<std::int64_t>(std::llround(scenario.duration_s / dt));
   const int rear = s.num_cars() - 1;
   const double rear_threshold_pa = s.valve().params().feed_valve_pa - models::PsiToPa(5.0);
 
@@ -89,8 +90,7 @@ SimulateSummary RunScenario(AirBrakeSystem* system, const config::Scenario& scen
   for (std::int64_t k = 0;; ++k) {
     // Inputs in force at t_k = k dt (events at exactly t_k apply from this step).
     const double t = static_cast<double>(k) * dt;
-    while (next_event < scenario.events.size() &&
-           scenario.events[next_event].t_s <= t + 0.5 * dt) {
+    while (next_event < scenario.events.size() && scenario.events[next_event].t_s <= t + 0.5 * dt) {
       s.set_handle(scenario.events[next_event].handle);
       ++next_event;
     }

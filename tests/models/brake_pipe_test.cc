@@ -23,22 +23,15 @@
 #include "config/loader/train_config.h"
 #include "models/common/orifice.h"
 #include "models/common/units.h"
+#include "tests/test_utilities/fixtures.h"
 
 namespace brake_hil::models {
 namespace {
 
 constexpr double kDt = 1e-3;
 
-std::string SourceDir() {
-  const char* s = std::getenv("BRAKE_HIL_SOURCE_DIR");
-  return s != nullptr && *s != '\0' ? std::string(s) : std::string(".");
-}
-
-const config::TrainConfig& Freight100() {
-  static const config::TrainConfig cfg =
-      config::LoadTrain(SourceDir() + "/config/trains/freight-100.yaml");
-  return cfg;
-}
+using test::Freight100;
+using test::SourceDir;
 
 /// Pipe parameters as shipped (diameter, temperature, viscosity, friction, alpha) on a uniform
 /// mesh of `elements` elements of `h_m`; no leakage, rear closed.

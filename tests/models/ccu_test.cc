@@ -19,20 +19,13 @@
 
 #include "config/loader/train_config.h"
 #include "models/common/units.h"
+#include "tests/test_utilities/fixtures.h"
 
 namespace brake_hil::models {
 namespace {
 
-std::string SourceDir() {
-  const char* s = std::getenv("BRAKE_HIL_SOURCE_DIR");
-  return s != nullptr && *s != '\0' ? std::string(s) : std::string(".");
-}
-
-const config::TrainConfig& Freight100() {
-  static const config::TrainConfig cfg =
-      config::LoadTrain(SourceDir() + "/config/trains/freight-100.yaml");
-  return cfg;
-}
+using test::Freight100;
+using test::SourceDir;
 const CcuParams& Car() { return Freight100().car_template; }
 double Feed() { return Freight100().air_brake.valve.feed_valve_pa; }
 double Atm() { return Car().atmosphere_pa; }

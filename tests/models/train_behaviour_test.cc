@@ -19,6 +19,7 @@
 #include "models/air_brake/air_brake_system.h"
 #include "models/common/units.h"
 #include "rt/sim/simulate.h"
+#include "tests/test_utilities/fixtures.h"
 
 namespace brake_hil {
 namespace {
@@ -27,16 +28,8 @@ using models::AirBrakeSystem;
 using models::CcuMode;
 using models::PaAbsToPsig;
 
-std::string SourceDir() {
-  const char* s = std::getenv("BRAKE_HIL_SOURCE_DIR");
-  return s != nullptr && *s != '\0' ? std::string(s) : std::string(".");
-}
-
-const config::TrainConfig& Freight100() {
-  static const config::TrainConfig cfg =
-      config::LoadTrain(SourceDir() + "/config/trains/freight-100.yaml");
-  return cfg;
-}
+using test::Freight100;
+using test::SourceDir;
 
 struct ScenarioRun {
   std::unique_ptr<AirBrakeSystem> system;
