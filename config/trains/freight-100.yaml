@@ -139,8 +139,9 @@ cars:
     # standard AB-type two-compartment freight reservoir: 2500 in3 auxiliary
     aux_volume: 2500 in3
     # The standard AB-type reservoir has 3500 in3 emergency; with it aux + emergency + cylinder
-    # equalise here at 77.3 psig in emergency. assumed: 3000 in3, which gives ~76 psig,
-    # inside the 74-77 psig expected of a 90 psi train.
+    # would equalise at 77.5 psig in emergency ((6000 * 104.7 + 130 * 14.7) / 6837 - 14.7).
+    # assumed: 3000 in3, which gives 76.5 psig (measured), inside the 74-77 psig expected of a
+    # 90 psi train.
     emergency_volume: 3000 in3
     # assumed: quick-action (emergency piston) chamber
     qac_volume: 60 in3
@@ -150,12 +151,13 @@ cars:
     # car): a minimum reduction keeps all 100 cars applied.
     quick_service_volume: 10 in3
     # assumed: cylinder, pipe bracket and piping volume at zero piston travel
-    bc_clearance_volume: 150 in3
-    # 10 in freight cylinder (78.5 in2). With 9 in travel the cylinder holds 150 + 707 =
-    # 857 in3, so the 2500 in3 aux equalises with it at 64 psig after a 26 psi reduction
-    # (mass balance in absolute pressure: 2500 * 26 + 14.7 * 150 = 857 * (64 + 14.7)), the
-    # conventional 90 -> 64 psi full-service equalisation. Incremental ratio once the piston is
-    # out: 2500 / 857 = 2.9 psi of cylinder per psi of aux.
+    bc_clearance_volume: 130 in3
+    # 10 in freight cylinder (78.5 in2). With 9 in travel the cylinder holds 130 + 707 =
+    # 837 in3, so the 2500 in3 aux, lapping ~0.3 psi above a 64 psi pipe, equalises with it at
+    # ~64 psig after a 26 psi reduction (mass balance in absolute pressure:
+    # 2500 * 25.7 + 14.7 * 130 = 837 * (64.3 + 14.7)), the conventional 90 -> 64 psi
+    # full-service equalisation. Incremental ratio once the piston is out: 2500 / 837 = 3.0 psi
+    # of cylinder per psi of aux.
     piston_diameter: 10 in
     # AAR freight nominal piston travel 7-9 in (upper end)
     piston_travel: 9 in

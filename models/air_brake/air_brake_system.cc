@@ -48,7 +48,7 @@ void AirBrakeSystem::SetCharged() {
     double* y = x_.data() + 2 * n_ + 1 + kCcuStates * c;
     y[0] = s.aux_pa;
     y[1] = s.er_pa;
-    y[2] = s.bc_pa;
+    y[2] = ccus_[c].CylinderMassKg(s.bc_pa);  // the cylinder is integrated as a mass
     y[3] = s.qac_pa;
     y[4] = s.qs_pa;
     discrete_[c] = CcuDiscreteState{};
@@ -59,7 +59,7 @@ void AirBrakeSystem::SetCharged() {
 
 CcuState AirBrakeSystem::car_state(int car) const {
   const double* y = x_.data() + 2 * n_ + 1 + kCcuStates * car;
-  return CcuState{y[0], y[1], y[2], y[3], y[4]};
+  return CcuState{y[0], y[1], ccus_[car].CylinderPressure(y[2]), y[3], y[4]};
 }
 
 Valve26cOutputs AirBrakeSystem::ValveOutputs() const noexcept {
@@ -86,12 +86,13 @@ void AirBrakeSystem::Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot
   const int nc = num_cars();
   for (int c = 0; c < nc; ++c) {
     const int off = 2 * n_ + 1 + kCcuStates * c;
-    const CcuState s{x[off], x[off + 1], x[off + 2], x[off + 3], x[off + 4]};
+    const CcuState s{x[off], x[off + 1], ccus_[c].CylinderPressure(x[off + 2]), x[off + 3],
+                     x[off + 4]};
     const int node = car_node_[c];
     ccus_[c].CalcRates(s, discrete_[c], p[node], &r);
     f[off] = r.aux_dot;
     f[off + 1] = r.er_dot;
-    f[off + 2] = r.bc_dot;
+    f[off + 2] = r.bc_mass_dot_kg_s;
     f[off + 3] = r.qac_dot;
     f[off + 4] = r.qs_dot;
     node_outflow_kg_s_[node] += r.pipe_outflow_kg_s;
@@ -105,7 +106,8 @@ StepStatus AirBrakeSystem::Step() noexcept {
   const int nc = num_cars();
   for (int c = 0; c < nc; ++c) {
     const int off = 2 * n_ + 1 + kCcuStates * c;
-    const CcuState s{x_[off], x_[off + 1], x_[off + 2], x_[off + 3], x_[off + 4]};
+    const CcuState s{x_[off], x_[off + 1], ccus_[c].CylinderPressure(x_[off + 2]), x_[off + 3],
+                     x_[off + 4]};
     ccus_[c].UpdateDiscrete(s, x_[car_node_[c]], &discrete_[c]);
   }
   // 2. SSP-RK3 (Shu & Osher 1988). noalias(): no temporaries, no allocation.

@@ -24,8 +24,12 @@ enum class StepStatus : std::uint8_t { kOk = 0, kNonFinite = 1 };
 
 /// The coupled valve + pipe + CCU system and its one fixed-step integrator.
 ///
-/// State vector x = [p (n nodes), q (n nodes), P_eq, (aux, er, bc, qac, qs) per car], all
-/// absolute pressures in Pa (q in Pa m/s). Each Step():
+/// State vector x = [p (n nodes), q (n nodes), P_eq, (aux, er, bc, qac, qs) per car]: absolute
+/// pressures in Pa (q in Pa m/s), except each cylinder, which is integrated as its air mass in
+/// kg: its volume changes with piston travel, so its pressure rate jumps when the piston starts
+/// or stops, and a fixed step across that kink would create or destroy air; a mass state keeps
+/// every transfer exactly conservative (the pressure is recovered with Ccu::CylinderPressure).
+/// Each Step():
 ///  1. discrete update: every CCU's mode from the state at t_k (valve logic with hysteresis);
 ///  2. continuous update: three-stage strong-stability-preserving Runge-Kutta (Shu-Osher
 ///     SSP-RK3) on the whole coupled state. RK3 is chosen because its stability region covers

@@ -87,6 +87,31 @@ double Ccu::TotalMassKg(const CcuState& x) const noexcept {
          rt_;
 }
 
+double Ccu::CylinderMassKg(double bc_pa) const noexcept {
+  return bc_pa * CylinderVolume(bc_pa) * inv_rt_;
+}
+
+double Ccu::CylinderPressure(double mass_kg) const noexcept {
+  const auto& p = params_;
+  const double prt = mass_kg * rt_;  // p V(p)
+  const double v0 = p.bc_clearance_volume_m3;
+  const double p_start = p.atmosphere_pa + p.return_spring_preload_n / p.piston_area_m2;
+  if (prt <= p_start * v0) return prt / v0;
+  const double v_full = v0 + p.piston_area_m2 * p.piston_travel_m;
+  const double p_full = p.atmosphere_pa + (p.return_spring_preload_n +
+                                           p.return_spring_rate_n_per_m * p.piston_travel_m) /
+                                              p.piston_area_m2;
+  if (prt >= p_full * v_full) return prt / v_full;
+  // V = v0 + A ((p - p_atm) A - F) / k  =>  a p^2 + b p - prt = 0 with a = A^2 / k.
+  const double a = piston_a2_over_k_;
+  const double b = v0 - p.piston_area_m2 *
+                            (p.atmosphere_pa * p.piston_area_m2 + p.return_spring_preload_n) *
+                            inv_spring_rate_;
+  const double root = std::sqrt(b * b + 4.0 * a * prt);
+  // The positive root, in the form that does not cancel for either sign of b.
+  return b < 0.0 ? (root - b) / (2.0 * a) : 2.0 * prt / (b + root);
+}
+
 CcuState Ccu::Charged(double bp_pa) const noexcept {
   CcuState x;
   x.aux_pa = x.er_pa = x.qac_pa = bp_pa;
@@ -198,6 +223,7 @@ void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
   // Eq 34 with a moving piston: V dP/dt = RT mdot - P dV/dt, dV/dt = A_p^2/k dP/dt while the
   // piston strokes against its return spring.
   const double m_bc = aux_bc + er_bc - bc_atm;
+  r->bc_mass_dot_kg_s = m_bc;
   if (m_bc == 0.0) {
     r->bc_dot = 0.0;  // lap, or an exhausted cylinder in release
   } else {

@@ -70,7 +70,8 @@ struct CcuDiscreteState {
 struct CcuRates {
   double aux_dot{0.0};
   double er_dot{0.0};
-  double bc_dot{0.0};
+  double bc_dot{0.0};            ///< Pa/s (eq 34 with the moving piston)
+  double bc_mass_dot_kg_s{0.0};  ///< air into the cylinder, kg/s (what the system integrates)
   double qac_dot{0.0};
   double qs_dot{0.0};
   double pipe_outflow_kg_s{0.0};  ///< > 0: air leaves the pipe into the CCU or atmosphere
@@ -100,6 +101,11 @@ class Ccu {
   double CylinderVolume(double bc_pa) const noexcept;
   /// Total air mass in the CCU's chambers, kg (for conservation tests).
   double TotalMassKg(const CcuState& x) const noexcept;
+  /// Air mass in the cylinder at a pressure, kg: p V(p) / (R T).
+  double CylinderMassKg(double bc_pa) const noexcept;
+  /// Inverse of CylinderMassKg: the pressure at which the cylinder holds `mass_kg` (p V(p) is
+  /// strictly increasing; in the piston's stroke range V is linear in p, so it is a quadratic).
+  double CylinderPressure(double mass_kg) const noexcept;
 
   /// A fully charged, released CCU at pipe pressure bp_pa.
   CcuState Charged(double bp_pa) const noexcept;

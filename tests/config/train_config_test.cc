@@ -195,7 +195,7 @@ TEST(LoadTrain, Freight100) {
   EXPECT_NEAR(c.emergency_volume_m3, 3000 * kIn * kIn * kIn, 1e-12);
   EXPECT_NEAR(c.qac_volume_m3, 60 * kIn * kIn * kIn, 1e-12);
   EXPECT_NEAR(c.quick_service_volume_m3, 10 * kIn * kIn * kIn, 1e-12);
-  EXPECT_NEAR(c.bc_clearance_volume_m3, 150 * kIn * kIn * kIn, 1e-12);
+  EXPECT_NEAR(c.bc_clearance_volume_m3, 130 * kIn * kIn * kIn, 1e-12);
   EXPECT_NEAR(c.piston_area_m2, 0.25 * kPi * std::pow(10 * kIn, 2), 1e-12);
   EXPECT_NEAR(c.piston_travel_m, 9 * kIn, 1e-12);
   EXPECT_NEAR(c.return_spring_preload_n, 300 * 4.4482216152605, 1e-9);

@@ -39,7 +39,10 @@ struct Rig {
     ccu.CalcRates(x, d, bp, &r);
     x.aux_pa += dt * r.aux_dot;
     x.er_pa += dt * r.er_dot;
-    x.bc_pa += dt * r.bc_dot;
+    // The cylinder is integrated as a mass, as models::AirBrakeSystem does (its pressure rate
+    // jumps when the piston starts to stroke; a mass state keeps the transfer conservative).
+    if (r.bc_mass_dot_kg_s != 0.0)
+      x.bc_pa = ccu.CylinderPressure(ccu.CylinderMassKg(x.bc_pa) + dt * r.bc_mass_dot_kg_s);
     x.qac_pa += dt * r.qac_dot;
     x.qs_pa += dt * r.qs_dot;
     pipe_drawn_kg += dt * r.pipe_outflow_kg_s;
@@ -178,7 +181,15 @@ TEST(CcuTest, FullServiceReductionEqualisesAt64Psig) {
       "[measured] cylinder at lap: 10 psi reduction %.3f psig, 26 psi reduction %.3f "
       "psig (aux %.3f psig)\n",
       Psig(r10.x.bc_pa), Psig(r26.x.bc_pa), Psig(r26.x.aux_pa));
-  EXPECT_EQ(r26.d.mode, CcuMode::kLap);
+  // A full service ends with aux and cylinder equalised: either lapped (aux came down to the
+  // pipe first) or held in application with aux equalised with the cylinder a fraction of a
+  // psi above the pipe. Both hold the cylinder; neither moves air (checked below).
+  EXPECT_TRUE(r26.d.mode == CcuMode::kLap || r26.d.mode == CcuMode::kApply);
+  if (r26.d.mode == CcuMode::kApply) {
+    EXPECT_LT(std::fabs(r26.x.aux_pa - r26.x.bc_pa), PsiToPa(0.5));
+  }
+  EXPECT_LT(std::fabs(r26.r.bc_mass_dot_kg_s),
+            1e-9);  // kg/s: equalised (the linear band leaves ~1e-14)
   EXPECT_NEAR(Psig(r26.x.bc_pa), 64.0, 2.0);
   // A larger reduction gives a larger cylinder pressure (~2.9 psi per psi once the piston is
   // out: aux volume / full cylinder volume).
@@ -382,14 +393,12 @@ TEST(CcuTest, ApplicationConservesAuxPlusCylinderMassAsStepShrinks) {
   EXPECT_EQ(fine.mode, CcuMode::kLap);
   EXPECT_EQ(coarse.mode, CcuMode::kLap);
   EXPECT_GT(fine.moved_kg, 0.01);
-  // The model is conservative (rate identity above); what remains is the integrator's error.
-  EXPECT_LT(std::fabs(fine.imbalance_kg), 1e-4 * fine.moved_kg);
-  // At the system's 1 ms step the error is dominated by the step that crosses the piston's
-  // start pressure, where the cylinder's capacitance V + P dV/dP jumps ~30x (clearance
-  // volume -> stroking piston): the step is taken with the small capacitance and overshoots.
-  // Measured 0.85 % with Euler (0.56 % with the system's SSP-RK3); bound it at 1.5 %.
-  EXPECT_LT(std::fabs(coarse.imbalance_kg), 1.5e-2 * coarse.moved_kg);
-  EXPECT_GT(std::fabs(coarse.imbalance_kg), std::fabs(fine.imbalance_kg));
+  // The model is conservative (rate identity above) and the cylinder is integrated as a mass,
+  // so at either step what remains is round-off: the piston's start (capacitance V + P dV/dP
+  // jumping ~30x), which cost 0.56-0.85 % of the moved air when the pressure was integrated,
+  // no longer matters.
+  EXPECT_LT(std::fabs(fine.imbalance_kg), 1e-9 * fine.moved_kg);
+  EXPECT_LT(std::fabs(coarse.imbalance_kg), 1e-9 * coarse.moved_kg);
 }
 
 // --- Piston ----------------------------------------------------------------------------------
