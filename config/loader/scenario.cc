@@ -25,7 +25,10 @@ constexpr std::array<std::pair<HandlePosition, const char*>, 7> kHandleNames = {
 
 std::string HandleNameList() {
   std::string s;
-  for (const auto& [p, n] : kHandleNames) s += (s.empty() ? "" : ", ") + std::string(n);
+  for (const auto& [p, n] : kHandleNames) {
+    if (!s.empty()) s.append(", ");
+    s.append(n);
+  }
   return s;
 }
 

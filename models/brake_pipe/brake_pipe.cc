@@ -45,25 +45,49 @@ void BrakePipe::Tridiagonal::Factor(const std::vector<double>& d, const std::vec
 // Forward and back substitution of two pre-factored systems at once: A (size n, on x) and B
 // (size n - 2, on y + 1, i.e. the interior rows). The recurrences are latency-bound; running
 // the two independent chains in one loop lets the CPU overlap them.
-void BrakePipe::SolveBoth(double* x, double* y) const noexcept {
+void BrakePipe::SolveBoth(double* __restrict x, double* __restrict y) const noexcept {
   const Tridiagonal& a = m_full_;
   const Tridiagonal& b = m_interior_;
   const int n = static_cast<int>(a.inv_pivot.size());
   const int m = static_cast<int>(b.inv_pivot.size());  // n - 2
-  double* yi = y + 1;
-  x[0] *= a.inv_pivot[0];
-  if (m > 0) yi[0] *= b.inv_pivot[0];
+  const double* __restrict ap = a.inv_pivot.data();
+  const double* __restrict al = a.lower.data();
+  const double* __restrict au = a.upper.data();
+  const double* __restrict bp = b.inv_pivot.data();
+  const double* __restrict bl = b.lower.data();
+  const double* __restrict bu = b.upper.data();
+  double* __restrict yi = y + 1;
+  // The previous value of each recurrence is carried in a register (no store-to-load round
+  // trip on the critical path), and the two chains are interleaved.
+  double xv = x[0] * ap[0];
+  x[0] = xv;
+  double yv = 0.0;
+  if (m > 0) {
+    yv = yi[0] * bp[0];
+    yi[0] = yv;
+  }
   int i = 1;
   for (; i < m; ++i) {
-    x[i] = x[i] * a.inv_pivot[i] - a.lower[i] * x[i - 1];
-    yi[i] = yi[i] * b.inv_pivot[i] - b.lower[i] * yi[i - 1];
+    xv = x[i] * ap[i] - al[i] * xv;
+    x[i] = xv;
+    yv = yi[i] * bp[i] - bl[i] * yv;
+    yi[i] = yv;
   }
-  for (; i < n; ++i) x[i] = x[i] * a.inv_pivot[i] - a.lower[i] * x[i - 1];
+  for (; i < n; ++i) {
+    xv = x[i] * ap[i] - al[i] * xv;
+    x[i] = xv;
+  }
+  // Back substitution: x[n-1] and yi[m-1] are final.
   int k = n - 2;
-  for (; k >= m - 1 && k >= 0; --k) x[k] -= a.upper[k] * x[k + 1];
+  for (; k >= m - 1 && k >= 0; --k) {
+    xv = x[k] - au[k] * xv;
+    x[k] = xv;
+  }
   for (; k >= 0; --k) {
-    x[k] -= a.upper[k] * x[k + 1];
-    yi[k] -= b.upper[k] * yi[k + 1];
+    xv = x[k] - au[k] * xv;
+    x[k] = xv;
+    yv = yi[k] - bu[k] * yv;
+    yi[k] = yv;
   }
 }
 

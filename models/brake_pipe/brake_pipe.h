@@ -105,7 +105,7 @@ class BrakePipe {
     void Factor(const std::vector<double>& d, const std::vector<double>& e);
   };
   // In-place solve of M x = rhs (all nodes) and M_interior y[1..n-2] = rhs.
-  void SolveBoth(double* x, double* y) const noexcept;
+  void SolveBoth(double* __restrict x, double* __restrict y) const noexcept;
 
   BrakePipeParams params_;
   int num_nodes_{0};

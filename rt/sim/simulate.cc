@@ -1,6 +1,7 @@
 #include "rt/sim/simulate.h"
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,11 +17,13 @@ using models::AirBrakeSystem;
 using models::CcuMode;
 using models::HandlePosition;
 
-// Appends "," and a number with fixed decimals.
+// Appends "," and a number with fixed decimals (std::to_chars: ~10x faster than snprintf, and
+// a 100-car run writes ~1 M numbers).
 void Append(std::string* line, double v, int decimals) {
-  char buf[48];
-  const int n = std::snprintf(buf, sizeof(buf), ",%.*f", decimals, v);
-  line->append(buf, static_cast<size_t>(n));
+  char buf[64];
+  buf[0] = ',';
+  const auto r = std::to_chars(buf + 1, buf + sizeof(buf), v, std::chars_format::fixed, decimals);
+  line->append(buf, static_cast<size_t>(r.ptr - buf));
 }
 
 void WriteRow(const AirBrakeSystem& s, std::string* line, std::ostream* csv) {
