@@ -69,6 +69,22 @@ Ccu::Ccu(const CcuParams& p) : params_(p) {
   rt_over_qs_ = rt_ / p.quick_service_volume_m3;
   piston_a2_over_k_ = p.piston_area_m2 * p.piston_area_m2 / p.return_spring_rate_n_per_m;
   inv_spring_rate_ = 1.0 / p.return_spring_rate_n_per_m;
+  // Cylinder pressure from mass (CylinderPressure): thresholds of p V(p) where the piston
+  // starts and ends its stroke, and the stroke range's quadratic.
+  const double v0 = p.bc_clearance_volume_m3;
+  const double v_full = v0 + p.piston_area_m2 * p.piston_travel_m;
+  const double p_start = p.atmosphere_pa + p.return_spring_preload_n / p.piston_area_m2;
+  const double p_full = p.atmosphere_pa + (p.return_spring_preload_n +
+                                           p.return_spring_rate_n_per_m * p.piston_travel_m) /
+                                              p.piston_area_m2;
+  pv_piston_start_ = p_start * v0;
+  pv_full_stroke_ = p_full * v_full;
+  inv_v0_ = 1.0 / v0;
+  inv_v_full_ = 1.0 / v_full;
+  stroke_b_ = v0 - p.piston_area_m2 *
+                       (p.atmosphere_pa * p.piston_area_m2 + p.return_spring_preload_n) *
+                       inv_spring_rate_;
+  inv_two_a_ = 0.5 / piston_a2_over_k_;
 }
 
 double Ccu::PistonTravel(double bc_pa) const noexcept {
@@ -92,24 +108,16 @@ double Ccu::CylinderMassKg(double bc_pa) const noexcept {
 }
 
 double Ccu::CylinderPressure(double mass_kg) const noexcept {
-  const auto& p = params_;
+  // CAUTION: called for every car at every stage; the constants are precomputed.
   const double prt = mass_kg * rt_;  // p V(p)
-  const double v0 = p.bc_clearance_volume_m3;
-  const double p_start = p.atmosphere_pa + p.return_spring_preload_n / p.piston_area_m2;
-  if (prt <= p_start * v0) return prt / v0;
-  const double v_full = v0 + p.piston_area_m2 * p.piston_travel_m;
-  const double p_full = p.atmosphere_pa + (p.return_spring_preload_n +
-                                           p.return_spring_rate_n_per_m * p.piston_travel_m) /
-                                              p.piston_area_m2;
-  if (prt >= p_full * v_full) return prt / v_full;
-  // V = v0 + A ((p - p_atm) A - F) / k  =>  a p^2 + b p - prt = 0 with a = A^2 / k.
+  if (prt <= pv_piston_start_) return prt * inv_v0_;
+  if (prt >= pv_full_stroke_) return prt * inv_v_full_;
+  // Stroking: V = v0 + A ((p - p_atm) A - F) / k  =>  a p^2 + b p - pV = 0, a = A^2 / k.
   const double a = piston_a2_over_k_;
-  const double b = v0 - p.piston_area_m2 *
-                            (p.atmosphere_pa * p.piston_area_m2 + p.return_spring_preload_n) *
-                            inv_spring_rate_;
+  const double b = stroke_b_;
   const double root = std::sqrt(b * b + 4.0 * a * prt);
   // The positive root, in the form that does not cancel for either sign of b.
-  return b < 0.0 ? (root - b) / (2.0 * a) : 2.0 * prt / (b + root);
+  return b < 0.0 ? (root - b) * inv_two_a_ : 2.0 * prt / (b + root);
 }
 
 CcuState Ccu::Charged(double bp_pa) const noexcept {

@@ -118,6 +118,8 @@ class Ccu {
   double rt_over_aux_{0.0}, rt_over_er_{0.0}, rt_over_qac_{0.0}, rt_over_qs_{0.0};
   double piston_a2_over_k_{0.0};
   double inv_spring_rate_{0.0};
+  double pv_piston_start_{0.0}, pv_full_stroke_{0.0}, inv_v0_{0.0}, inv_v_full_{0.0};
+  double stroke_b_{0.0}, inv_two_a_{0.0};
 };
 
 }  // namespace brake_hil::models
