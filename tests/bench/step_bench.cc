@@ -13,6 +13,8 @@
 //
 // The configuration comes from the source tree (BRAKE_HIL_SOURCE_DIR, set by CMake).
 
+#include <benchmark/benchmark.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -22,8 +24,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <benchmark/benchmark.h>
 
 #include "config/loader/scenario.h"
 #include "config/loader/train_config.h"
@@ -126,9 +126,9 @@ void BM_CoupledStep(benchmark::State& state) {
   // CPU time per step and car: an iteration-invariant rate of v is v * iterations / seconds;
   // kInvert turns it into seconds / (v * iterations), so v = cars gives seconds per
   // (step * car). The console prints it with an SI prefix (e.g. "115.2ns"); JSON in seconds.
-  state.counters["per_car"] = benchmark::Counter(
-      static_cast<double>(cars),
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_car"] =
+      benchmark::Counter(static_cast<double>(cars), benchmark::Counter::kIsIterationInvariantRate |
+                                                        benchmark::Counter::kInvert);
   state.counters["nodes"] = static_cast<double>(system->num_nodes());
   state.counters["t_start_s"] = active.start_s;
 }
@@ -164,8 +164,7 @@ void BM_SimulateFullService(benchmark::State& state) {
     simulated_s += summary.simulated_s;
     wall_s += summary.wall_s;
   }
-  state.counters["simulated_s"] =
-      simulated_s / static_cast<double>(state.iterations());
+  state.counters["simulated_s"] = simulated_s / static_cast<double>(state.iterations());
   state.counters["realtime_ratio"] = wall_s > 0.0 ? simulated_s / wall_s : 0.0;
 }
 // The counter is a ratio, so "max" is the least disturbed repetition.
