@@ -4,6 +4,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "models/common/units.h"
+
 namespace brake_hil::models {
 namespace {
 constexpr int kCcuStates = 5;
@@ -70,7 +72,8 @@ Valve26cOutputs AirBrakeSystem::ValveOutputs() const noexcept {
 
 double AirBrakeSystem::TotalMassKg() const noexcept {
   double m = pipe_.TotalMassKg(x_.data());
-  m += x_[2 * n_] * valve_.params().er_volume_m3 / (287.05 * valve_.params().air_temperature_k);
+  m += x_[2 * n_] * valve_.params().er_volume_m3 /
+       (kGasConstantAirJPerKgK * valve_.params().air_temperature_k);
   for (int c = 0; c < num_cars(); ++c) m += ccus_[c].TotalMassKg(car_state(c));
   return m;
 }

@@ -88,15 +88,12 @@ SimulateSummary RunScenario(AirBrakeSystem* system, const config::Scenario& scen
   line.reserve(64 + 40 * static_cast<size_t>(s.num_cars()));
   if (csv != nullptr) *csv << CsvHeader(s.num_cars()) << '\n';
 
-  size_t next_event = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::int64_t k = 0;; ++k) {
-    // Inputs in force at t_k = k dt (events at exactly t_k apply from this step).
+    // Input in force at t_k = k dt (an event at exactly t_k applies from this step; the half
+    // step absorbs the rounding of k dt).
     const double t = static_cast<double>(k) * dt;
-    while (next_event < scenario.events.size() && scenario.events[next_event].t_s <= t + 0.5 * dt) {
-      s.set_handle(scenario.events[next_event].handle);
-      ++next_event;
-    }
+    s.set_handle(config::HandleAt(scenario, t + 0.5 * dt));
     if (csv != nullptr && k % steps_per_row == 0) WriteRow(s, &line, csv);
     if (k == total_steps) break;
     if (s.Step() != models::StepStatus::kOk) {

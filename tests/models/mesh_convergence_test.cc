@@ -57,14 +57,10 @@ Trace RunTrace(int elements_per_car, const std::string& scenario_name) {
   tr.front_at_s.assign(static_cast<size_t>(tr.cars), -1.0);
   const double front_pa = cfg.air_brake.valve.feed_valve_pa - models::PsiToPa(1.0);
   tr.bp_pa.reserve(static_cast<size_t>((total / per_sample + 1) * tr.cars));
-  size_t next_event = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   for (std::int64_t k = 0;; ++k) {
     const double t = static_cast<double>(k) * dt;
-    while (next_event < sc.events.size() && sc.events[next_event].t_s <= t + 0.5 * dt) {
-      s.set_handle(sc.events[next_event].handle);
-      ++next_event;
-    }
+    s.set_handle(config::HandleAt(sc, t + 0.5 * dt));  // as rt::RunScenario does
     if (k % per_sample == 0)
       for (int c = 0; c < tr.cars; ++c) tr.bp_pa.push_back(s.bp_car_pa(c));
     if (k == total) break;
