@@ -1,1 +1,10 @@
-# CAN and LCM edges (issue 3). Nothing here yet.
+# The CAN and LCM edges. drivers_common is header-only plain data shared by both; neither
+# driver links the models.
+add_library(drivers_common INTERFACE)
+target_include_directories(drivers_common INTERFACE ${PROJECT_SOURCE_DIR})
+
+foreach(sub can lcm)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

@@ -1,0 +1,119 @@
+#pragma once
+
+// Plain data handed from the real-time loop to the publisher thread (through a lock-free
+// ring) and from there to the LCM and CAN edges. No model types, so drivers depend on
+// nothing of ours. All vectors are sized once at start-up and reused (never resized on the
+// real-time path). Pressures are gauge kPa (the LCM types' unit), times as named.
+
+#include <cstdint>
+#include <vector>
+
+namespace brake_hil::drivers {
+
+/// Locomotive brake valve and stand state, every tick.
+struct ValveSnapshot {
+  std::int64_t utime{0};  ///< wall clock of the tick, us since the Unix epoch
+  std::int64_t step{0};   ///< model step k (model time t = k * dt)
+  double t_s{0.0};        ///< model time
+  // Applied automatic handle (after penalty logic), values as models::HandlePosition.
+  std::uint8_t handle{0};
+  double service_fraction{0.0};
+  std::uint8_t stand_handle{0};  ///< what the stand last commanded (valid frames only)
+  double independent_fraction{0.0};
+  bool bail_off{false};
+  double er_kpag{0.0};
+  double mr_kpag{0.0};
+  double bp_head_kpag{0.0};
+  double p13_kpag{0.0};          ///< relay intermediate chamber (paper eq 42)
+  double er_target_kpag{0.0};    ///< regulating valve cut-off pressure P_C
+  std::uint8_t relay_state{0};   ///< 0 lap, 1 supply, 2 exhaust (models::RelayState)
+  bool cutoff_open{false};
+  double flow_kg_s{0.0};         ///< net air into the pipe at the head (flow indicator)
+  double loco_bc_kpag{0.0};
+  bool penalty_active{false};
+  bool stand_timeout{false};
+  bool deadline_fault{false};    ///< a deadline fault happened in the last second
+  bool emergency{false};
+};
+
+/// One accepted stand command, as applied (published for every accepted frame, so a
+/// subscriber sees the frame-to-LCM latency).
+struct CommandEvent {
+  std::int64_t utime{0};          ///< wall clock when the loop applied it
+  std::int64_t frame_utime{0};    ///< the CAN frame's receive timestamp (kernel), us epoch
+  std::int64_t step{0};           ///< model step at which it takes effect
+  std::uint8_t counter{0};
+  std::uint8_t handle{0};         ///< as commanded
+  double service_fraction{0.0};
+  double independent_fraction{0.0};
+  bool bail_off{false};
+  double er_kpag{0.0};            ///< state after the step that applied it
+  double bp_head_kpag{0.0};
+};
+
+/// Pipe and cars, at the publisher's highest train-channel rate.
+struct TrainSnapshot {
+  std::int64_t utime{0};
+  std::int64_t step{0};
+  double t_s{0.0};
+  std::vector<double> node_x_m;        ///< node positions along the pipe from the head
+  std::vector<double> bp_kpag;         ///< per node
+  std::vector<double> flow_kg_s;       ///< per node, mass flow along the pipe (rho u A)
+  std::vector<double> car_bp_kpag;     ///< per car, at its branch node
+  std::vector<double> car_aux_kpag;
+  std::vector<double> car_er_kpag;     ///< emergency reservoir
+  std::vector<double> car_bc_kpag;
+  std::vector<std::uint8_t> car_mode;  ///< models::CcuMode value per car
+  void Resize(int num_nodes, int num_cars) {
+    node_x_m.assign(num_nodes, 0.0);
+    bp_kpag.assign(num_nodes, 0.0);
+    flow_kg_s.assign(num_nodes, 0.0);
+    car_bp_kpag.assign(num_cars, 0.0);
+    car_aux_kpag.assign(num_cars, 0.0);
+    car_er_kpag.assign(num_cars, 0.0);
+    car_bc_kpag.assign(num_cars, 0.0);
+    car_mode.assign(num_cars, 0);
+  }
+};
+
+/// Loop timing and fault counters (cumulative since start unless said otherwise).
+struct LoopStats {
+  std::int64_t utime{0};
+  std::int64_t ticks{0};        ///< model steps run
+  std::int64_t wakeups{0};      ///< loop iterations (a catch-up runs several ticks per wakeup)
+  double period_s{0.0};
+  double budget_s{0.0};
+  std::int64_t overruns{0};     ///< ticks whose compute (thread CPU) exceeded the budget
+  std::int64_t catchup_ticks{0};
+  std::int64_t resyncs{0};      ///< lateness beyond the catch-up bound: time jumped
+  std::int64_t deadline_faults{0};
+  // Compute time per tick (thread CPU), seconds.
+  double cpu_p50_s{0.0}, cpu_p99_s{0.0}, cpu_max_s{0.0};
+  double wall_p50_s{0.0}, wall_p99_s{0.0}, wall_max_s{0.0};
+  // Wake-up lateness (actual - scheduled), seconds.
+  double late_p50_s{0.0}, late_p99_s{0.0}, late_p999_s{0.0}, late_max_s{0.0};
+  // Compute-time histogram (thread CPU), fixed bins: bin i counts [i, i+1) * bin_width_s;
+  // the last bin counts everything above.
+  double cpu_hist_bin_s{0.0};
+  std::vector<std::int64_t> cpu_hist;
+  // CAN input.
+  std::int64_t can_frames{0};
+  std::int64_t can_accepted{0};
+  std::int64_t can_rejected_crc{0};
+  std::int64_t can_rejected_counter{0};
+  std::int64_t can_rejected_length{0};
+  std::int64_t can_rejected_range{0};
+  std::int64_t can_other_ids{0};
+  std::int64_t can_error_frames{0};
+  std::int64_t can_link_down_events{0};
+  std::int64_t can_bus_off_events{0};
+  std::uint8_t can_link_state{0};  ///< drivers::can::LinkState
+  std::int64_t stand_timeouts{0};
+  std::int64_t penalties{0};
+  // Publisher (filled by the publisher thread).
+  std::int64_t ring_drops{0};
+  std::int64_t lcm_publish_errors{0};
+  std::int64_t can_tx_errors{0};
+};
+
+}  // namespace brake_hil::drivers
