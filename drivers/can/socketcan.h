@@ -1,0 +1,70 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "drivers/can/can_source.h"
+
+namespace brake_hil::drivers::can {
+
+/// One kernel receive filter (CAN_RAW_FILTER): a frame matches if (frame_id & mask) ==
+/// (id & mask). `extended` selects 29-bit IDs; the EFF and RTR flags are always in the mask,
+/// so an 11-bit filter never aliases a 29-bit ID.
+struct CanFilter {
+  std::uint32_t id{0};
+  std::uint32_t mask{0x7FF};
+  bool extended{false};
+};
+
+/// A raw SocketCAN socket bound to one interface (vcan0 in tests, can0 on a rig).
+/// Receive: non-blocking, kernel filters, SO_TIMESTAMPNS receive timestamps, error frames
+/// subscribed (bus-off, controller problems, restarted). Link loss (ENETDOWN/ENODEV) is
+/// reported through link_state() and counters, never thrown; while the link is down, Read()
+/// retries at most once per `retry_period_ns` (re-binding if the interface index changed).
+class SocketCan final : public CanSource {
+ public:
+  struct Options {
+    std::string interface;           ///< e.g. "vcan0"
+    std::vector<CanFilter> filters;  ///< empty = accept every data frame
+    bool receive_errors{true};       ///< subscribe to CAN_ERR_* frames
+    bool receive_own{false};         ///< CAN_RAW_RECV_OWN_MSGS
+    std::int64_t retry_period_ns{1'000'000'000};
+  };
+
+  /// Opens and binds. On failure returns nullptr and sets `*error` to a message that names
+  /// the interface, the call that failed and strerror (e.g. "vcan0: socket(PF_CAN): Address
+  /// family not supported by protocol (this kernel has no SocketCAN)").
+  static std::unique_ptr<SocketCan> Open(const Options& options, std::string* error);
+  ~SocketCan() override;
+  SocketCan(const SocketCan&) = delete;
+  SocketCan& operator=(const SocketCan&) = delete;
+
+  int Read(CanFrame* out, int max, std::int64_t now_ns) noexcept override;
+  LinkState link_state() const noexcept override { return link_state_; }
+  const CanRxCounters& counters() const noexcept override { return counters_; }
+
+  /// Non-blocking send. Returns false (and counts it) on ENOBUFS, ENETDOWN or any error.
+  bool Write(const CanFrame& frame) noexcept;
+  std::uint64_t tx_errors() const noexcept { return tx_errors_; }
+  std::uint64_t tx_frames() const noexcept { return tx_frames_; }
+
+  int fd() const noexcept { return fd_; }  ///< for poll() in tools
+  const std::string& interface() const noexcept { return options_.interface; }
+
+ private:
+  explicit SocketCan(Options options);
+  bool Bind(std::string* error);
+
+  Options options_;
+  int fd_{-1};
+  int ifindex_{0};
+  LinkState link_state_{LinkState::kUp};
+  CanRxCounters counters_{};
+  std::int64_t next_retry_ns_{0};
+  std::uint64_t tx_errors_{0};
+  std::uint64_t tx_frames_{0};
+};
+
+}  // namespace brake_hil::drivers::can
