@@ -190,7 +190,8 @@ void CheckIntRange(const MapReader& r, const std::string& key, int v, int lo, in
 TrainConfig LoadTrain(const std::string& path) {
   const YAML::Node doc = LoadYamlFile(path);
   const MapReader root(doc, path, "",
-                       {"name", "simulation", "air", "locomotive", "pipe", "brake_valve", "cars"});
+                       {"name", "simulation", "air", "locomotive", "locomotive_brake", "pipe",
+                        "brake_valve", "cars"});
   TrainConfig cfg;
   cfg.file = path;
   cfg.name = root.String("name");
@@ -222,6 +223,30 @@ TrainConfig LoadTrain(const std::string& path) {
   CheckMin(loco, "pipe_length", cfg.loco_pipe_length_m, Min::kPositive);
   cfg.loco_elements = loco.Integer("pipe_elements");
   CheckIntRange(loco, "pipe_elements", cfg.loco_elements, 1, kMaxLocoElements);
+
+  // locomotive_brake (gauge pressures: the model works in gauge Pa)
+  const MapReader lb =
+      root.Map("locomotive_brake",
+               {"independent_full", "auto_ratio", "auto_full_service", "auto_emergency",
+                "apply_time_constant", "release_time_constant", "control_reservoir_time_constant"});
+  models::LocoBrakeParams& l = cfg.loco_brake;
+  l.independent_full_pa = lb.Quantity("independent_full", D::kPressure);
+  CheckMin(lb, "independent_full", l.independent_full_pa, Min::kPositive);
+  l.auto_ratio = lb.Number("auto_ratio");
+  if (!(l.auto_ratio > 0.0 && l.auto_ratio <= 10.0))
+    lb.Fail("auto_ratio", "must be in (0, 10] (got '" + Raw(lb, "auto_ratio") + "')");
+  l.auto_full_service_pa = lb.Quantity("auto_full_service", D::kPressure);
+  CheckMin(lb, "auto_full_service", l.auto_full_service_pa, Min::kPositive);
+  l.auto_emergency_pa = lb.Quantity("auto_emergency", D::kPressure);
+  CheckMin(lb, "auto_emergency", l.auto_emergency_pa, Min::kPositive);
+  l.apply_time_constant_s = lb.Quantity("apply_time_constant", D::kTime);
+  CheckMin(lb, "apply_time_constant", l.apply_time_constant_s, Min::kPositive);
+  l.release_time_constant_s = lb.Quantity("release_time_constant", D::kTime);
+  CheckMin(lb, "release_time_constant", l.release_time_constant_s, Min::kPositive);
+  l.control_reservoir_charge_time_constant_s =
+      lb.Quantity("control_reservoir_time_constant", D::kTime);
+  CheckMin(lb, "control_reservoir_time_constant", l.control_reservoir_charge_time_constant_s,
+           Min::kPositive);
 
   // pipe
   const MapReader pipe =

@@ -4,6 +4,7 @@
 
 #include "config/loader/config_error.h"
 #include "models/air_brake/air_brake_system.h"
+#include "models/loco_brake/loco_brake.h"
 
 namespace brake_hil::config {
 
@@ -23,6 +24,7 @@ struct TrainConfig {
   models::BrakePipeParams pipe_template;  ///< everything but element lengths and leaks
   models::CcuParams car_template;         ///< every car gets this CCU
   models::AirBrakeParams air_brake;       ///< ready for models::AirBrakeSystem
+  models::LocoBrakeParams loco_brake;     ///< the locomotive's own cylinders (gauge)
 };
 
 /// Loads and validates a train file. Throws ConfigError (file, key, reason) on: unknown key,

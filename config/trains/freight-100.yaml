@@ -19,6 +19,26 @@ locomotive:
   # one element: the locomotive's pipe is short next to the train
   pipe_elements: 1
 
+
+# The locomotive's own brake cylinders (models/loco_brake): the stand's fourth gauge. The paper
+# does not model them; values are typical of 26L equipment on a six-axle freight unit.
+locomotive_brake:
+  # 26L SA-26 independent brake valve: full independent application 45 psi (the usual setting;
+  # some units are set to 72 psi)
+  independent_full: 45 psi
+  # 26F control valve: locomotive cylinder pressure ~2.5 x the brake-pipe reduction
+  auto_ratio: 2.5
+  # full service from a 90 psi pipe: 2.5 x 26 psi = 65 psi; capped at 64 psi
+  auto_full_service: 64 psi
+  # assumed: emergency application (26F with the emergency reservoir behind it)
+  auto_emergency: 72 psi
+  # assumed: relay (J-1) fill lag; full independent in ~5 s (3 time constants)
+  apply_time_constant: 1.5 s
+  # assumed: release lag; released to < 5 % in ~6 s
+  release_time_constant: 2 s
+  # assumed: 26F control reservoir recharge from the pipe (choked) during a release
+  control_reservoir_time_constant: 20 s
+
 pipe:
   # AAR standard 1-1/4 in brake pipe; 1.25 in is the nominal inside diameter we use
   inner_diameter: 1.25 in

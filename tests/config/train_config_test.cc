@@ -391,8 +391,8 @@ TEST(LoadTrainErrors, UnknownKey) {
   EXPECT_EQ(e.key(), "cars.ccu.aux_volum");
   EXPECT_EQ(e.reason(), "unknown key (did you mean 'aux_volume'?)");
   ExpectError(Variant("name: freight-100\n", "name: freight-100\ncolour: red\n"), "colour",
-              "unknown key (allowed here: name, simulation, air, locomotive, pipe, brake_valve, "
-              "cars)");
+              "unknown key (allowed here: name, simulation, air, locomotive, locomotive_brake, "
+              "pipe, brake_valve, cars)");
   ExpectError(Variant("  step: 1 ms\n", "  step: 1 ms\n  solver: rk4\n"), "simulation.solver",
               "unknown key");
   ExpectError(Variant("    - {re_upper: 2000, a: 64, b: -1}\n",
@@ -462,6 +462,10 @@ TEST(LoadTrainErrors, OutOfRange) {
               "must be in 1..1000 (got 1001)");
   ExpectError(Variant("  elements_per_car: 1\n", "  elements_per_car: 65\n"),
               "pipe.elements_per_car", "must be in 1..64 (got 65)");
+  ExpectError(Variant("  auto_ratio: 2.5\n", "  auto_ratio: 12\n"), "locomotive_brake.auto_ratio",
+              "must be in (0, 10]");
+  ExpectError(Variant("  independent_full: 45 psi\n", "  independent_full: 45 s\n"),
+              "locomotive_brake.independent_full", "pressure");
   ExpectError(Variant("  pipe_elements: 1\n", "  pipe_elements: 0\n"), "locomotive.pipe_elements",
               "must be in 1..64");
   ExpectError(Variant("  temperature: 10 degC\n", "  temperature: 70 degC\n"), "air.temperature",
