@@ -10,6 +10,17 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/loop/CMakeLists.txt)
   add_subdirectory(loop)
 endif()
 
+# `brake-hil run`: wiring of the loop to the CAN and LCM edges, the publisher thread, the
+# built-in virtual stand and the real-time set-up.
+find_package(Threads REQUIRED)
+add_library(rt_run STATIC
+  run/run.cc
+  run/publisher_thread.cc
+  run/rt_setup.cc
+  run/virtual_stand_source.cc)
+target_include_directories(rt_run PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(rt_run PUBLIC rt_loop drivers_can drivers_lcm config models Threads::Threads)
+
 add_executable(brake-hil main.cc)
-target_link_libraries(brake-hil PRIVATE rt_sim CLI11::CLI11)
+target_link_libraries(brake-hil PRIVATE rt_run rt_sim CLI11::CLI11)
 target_compile_definitions(brake-hil PRIVATE BRAKE_HIL_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -14,6 +14,7 @@
 #include "config/loader/train_config.h"
 #include "models/air_brake/air_brake_system.h"
 #include "models/common/units.h"
+#include "rt/run/run.h"
 #include "rt/sim/simulate.h"
 
 #ifndef BRAKE_HIL_CONFIG_DIR
@@ -130,6 +131,56 @@ int main(int argc, char** argv) {
   sim->add_option("--every", every, "CSV row period, s (a multiple of the model step)")
       ->capture_default_str();
 
+  brake_hil::rt::RunOptions run_opt;
+  run_opt.train_path = DefaultConfig("trains/freight-100.yaml");
+  run_opt.can_map_path = DefaultConfig("can/can-map.yaml");
+  run_opt.scenario_path = DefaultConfig("scenarios/full-service.yaml");
+  run_opt.can_interface = "virtual";
+  run_opt.lcm_url = "udpm://239.255.76.67:7667?ttl=0";
+  CLI::App* run = app.add_subcommand(
+      "run", "Run the real-time HIL loop: stand over CAN in, state over LCM out");
+  run->add_option("--train", run_opt.train_path, "train file (config/trains/*.yaml)")
+      ->capture_default_str();
+  run->add_option("--cars", run_opt.cars,
+                  "resize the train to this many cars (same cars, same mesh per car)");
+  run->add_option("--can", run_opt.can_interface,
+                  "CAN interface of the stand (e.g. vcan0, can0), or 'virtual' for the "
+                  "built-in virtual stand playing --scenario")
+      ->capture_default_str();
+  run->add_option("--can-map", run_opt.can_map_path, "CAN IDs, periods, timeout, penalty")
+      ->capture_default_str();
+  run->add_option("--scenario", run_opt.scenario_path,
+                  "scenario the built-in virtual stand plays (with --can virtual)")
+      ->capture_default_str();
+  run->add_option("--lcm-url", run_opt.lcm_url, "LCM provider URL ('' = no LCM)")
+      ->capture_default_str();
+  run->add_flag("--lcm-allow-network", run_opt.lcm_allow_network,
+                "allow udpm multicast with ttl > 0 to leave this machine");
+  run->add_option("--period-ms", run_opt.period_ms, "loop period, ms (= the model step)")
+      ->capture_default_str();
+  run->add_option("--budget-us", run_opt.budget_us, "compute budget per tick, us")
+      ->capture_default_str();
+  run->add_option("--max-catchup", run_opt.max_catchup,
+                  "most missed ticks run back to back before the loop resynchronises")
+      ->capture_default_str();
+  run->add_option("--rt-priority", run_opt.rt_priority, "SCHED_FIFO priority (0 = none)")
+      ->capture_default_str();
+  run->add_option("--cpu", run_opt.cpu, "pin the loop to this CPU (-1 = no)")
+      ->capture_default_str();
+  run->add_option("--duration", run_opt.duration_s,
+                  "stop after this many seconds of model time (default: until Ctrl-C; the "
+                  "virtual stand stops at its scenario's end)");
+  run->add_option("--stats-json", run_opt.stats_json, "write the final timing statistics here");
+  run->add_option("--valve-hz", run_opt.publish.valve_hz, "BRAKE_HIL_VALVE rate")
+      ->capture_default_str();
+  run->add_option("--cars-hz", run_opt.publish.cars_hz, "BRAKE_HIL_CARS rate")
+      ->capture_default_str();
+  run->add_option("--pipe-hz", run_opt.publish.pipe_hz, "BRAKE_HIL_PIPE rate")
+      ->capture_default_str();
+  run->add_option("--stats-hz", run_opt.publish.stats_hz, "BRAKE_HIL_STATS rate")
+      ->capture_default_str();
+  run->add_flag("--quiet", run_opt.quiet, "no status line once a second");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -138,6 +189,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (sim->parsed()) return Simulate(train, scenario, out, every);
+    if (run->parsed()) return brake_hil::rt::RunHil(run_opt);
   } catch (const brake_hil::config::ConfigError& e) {
     std::fprintf(stderr, "brake-hil: error: %s\n", e.what());
     return kExitBadInput;

@@ -15,6 +15,32 @@ namespace brake_hil::drivers::can {
 inline constexpr std::uint32_t kDefaultCommandId = 0x210;  ///< stand -> emulator, 20 ms
 inline constexpr std::uint32_t kDefaultGaugesId = 0x310;   ///< emulator -> stand, 50 ms
 inline constexpr std::uint32_t kDefaultStatusId = 0x311;   ///< emulator -> stand, 50 ms
+inline constexpr int kDefaultCommandPeriodMs = 20;  ///< STAND_COMMAND cycle (DBC GenMsgCycleTime)
+inline constexpr int kDefaultGaugesPeriodMs = 50;   ///< EMULATOR_GAUGES cycle
+inline constexpr int kDefaultStatusPeriodMs = 50;   ///< EMULATOR_STATUS cycle
+inline constexpr std::uint8_t kFrameDlc = 8;        ///< all three messages carry 8 bytes
+
+/// Scalings on the wire (the DBC's factors).
+inline constexpr double kFractionPerBit = 0.005;  ///< handle positions: 0.5 % per bit, 0..200
+inline constexpr std::uint8_t kFractionRawMax = 200;
+inline constexpr double kPsiPerBit = 0.1;       ///< gauges: 0.1 psi per bit, uint16
+inline constexpr double kCfmPerBit = 0.1;       ///< flow indicator: 0.1 standard ft3/min per bit
+inline constexpr double kGaugeMaxPsi = 6553.5;  ///< 65535 * 0.1 psi
+inline constexpr double kFlowMaxCfm = 6553.5;   ///< 65535 * 0.1 cfm
+
+/// Standard air for the flow indicator's "standard cubic feet per minute": dry air at 20 degC
+/// and 101.325 kPa, density 1.2041 kg/m3 (ideal gas with R = 287.05 J/(kg K):
+/// 101325 / (287.05 * 293.15) = 1.2041; ASHRAE's "standard air", 1.204 kg/m3, is the same
+/// state). 1 ft3 = 0.028316846592 m3 exactly (international foot, 0.3048 m). So
+/// 1 scfm = 1.2041 * 0.028316846592 / 60 kg/s = 5.6827e-4 kg/s (1 kg/s = 1759.7 scfm).
+inline constexpr double kStandardAirDensityKgPerM3 = 1.2041;
+inline constexpr double kCubicMetersPerCubicFoot = 0.028316846592;
+inline constexpr double kKgPerSPerScfm =
+    kStandardAirDensityKgPerM3 * kCubicMetersPerCubicFoot / 60.0;
+/// Mass flow (kg/s) to standard ft3/min.
+constexpr double KgPerSToScfm(double kg_per_s) { return kg_per_s / kKgPerSPerScfm; }
+/// Standard ft3/min to mass flow (kg/s).
+constexpr double ScfmToKgPerS(double scfm) { return scfm * kKgPerSPerScfm; }
 
 /// Automatic brake handle positions on the wire; the values equal models::HandlePosition.
 inline constexpr std::uint8_t kHandleRelease = 0;
@@ -68,7 +94,9 @@ const char* RejectReasonName(RejectReason r) noexcept;
 /// (check value of "123456789" is 0x4B).
 std::uint8_t Crc8J1850(const std::uint8_t* data, std::size_t n) noexcept;
 
-/// Encodes with CRC; fractions are rounded to the nearest 0.5 %. DLC 8.
+/// Encodes with CRC; fractions are clamped to 0..1 and rounded to the nearest 0.5 %, the
+/// counter is taken mod 16, the handle is sent as given (> kHandleMax makes a frame that
+/// DecodeCommand rejects, for tests). DLC 8.
 void EncodeCommand(const StandCommand& cmd, std::uint32_t id, CanFrame* out) noexcept;
 /// Checks id, DLC, CRC and ranges (not the counter sequence: see AliveCounterCheck). On
 /// kNone fills `out`.
@@ -87,9 +115,14 @@ class AliveCounterCheck {
   std::uint8_t last_{0};
 };
 
+/// Pressures are clamped to [0, kGaugeMaxPsi] and rounded to the nearest 0.1 psi (NaN -> 0).
 void EncodeGauges(const Gauges& g, std::uint32_t id, CanFrame* out) noexcept;
+/// Checks id and DLC (there is no CRC and every raw value is valid).
 RejectReason DecodeGauges(const CanFrame& frame, std::uint32_t id, Gauges* out) noexcept;
+/// Flow is clamped to [0, kFlowMaxCfm] (negative flow, out of the pipe, reads 0) and rounded
+/// to the nearest 0.1 cfm; the counter is taken mod 16; CRC in byte 7.
 void EncodeStatus(const EmulatorStatus& s, std::uint32_t id, CanFrame* out) noexcept;
+/// Checks id, DLC, CRC and reserved bits (kOutOfRange if any is set).
 RejectReason DecodeStatus(const CanFrame& frame, std::uint32_t id, EmulatorStatus* out) noexcept;
 
 }  // namespace brake_hil::drivers::can

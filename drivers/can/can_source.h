@@ -9,8 +9,8 @@ namespace brake_hil::drivers::can {
 /// Link condition of a CAN interface as the receive path sees it.
 enum class LinkState : std::uint8_t {
   kUp = 0,
-  kDown = 1,     ///< interface down (ENETDOWN) or gone (ENODEV); frames will resume when up
-  kBusOff = 2,   ///< controller reported bus-off in an error frame
+  kDown = 1,    ///< interface down (ENETDOWN) or gone (ENODEV); frames will resume when up
+  kBusOff = 2,  ///< controller reported bus-off in an error frame
   kErrorPassive = 3,
 };
 

@@ -41,11 +41,15 @@ class SocketCan final : public CanSource {
   SocketCan(const SocketCan&) = delete;
   SocketCan& operator=(const SocketCan&) = delete;
 
+  /// Data frames that pass the filters and subscribed error frames (is_error set, error class
+  /// in id) are both returned; counters() counts them apart. rx_time_ns is the kernel's receive
+  /// time (CLOCK_REALTIME). Data frames after a link loss or bus-off report kUp again.
   int Read(CanFrame* out, int max, std::int64_t now_ns) noexcept override;
   LinkState link_state() const noexcept override { return link_state_; }
   const CanRxCounters& counters() const noexcept override { return counters_; }
 
-  /// Non-blocking send. Returns false (and counts it) on ENOBUFS, ENETDOWN or any error.
+  /// Non-blocking send. Returns false (and counts it) on ENOBUFS, ENETDOWN or any error, and
+  /// for a frame that cannot be sent (error frame, DLC > 8, an ID wider than 11/29 bits).
   bool Write(const CanFrame& frame) noexcept;
   std::uint64_t tx_errors() const noexcept { return tx_errors_; }
   std::uint64_t tx_frames() const noexcept { return tx_frames_; }
@@ -54,8 +58,20 @@ class SocketCan final : public CanSource {
   const std::string& interface() const noexcept { return options_.interface; }
 
  private:
+  /// (can_id, can_mask) as the kernel's struct can_filter, built once at Open.
+  struct KernelFilter {
+    std::uint32_t can_id;
+    std::uint32_t can_mask;
+  };
+
   explicit SocketCan(Options options);
   bool Bind(std::string* error);
+  /// While down: at most once per retry period, re-reads the interface index and flags;
+  /// re-creates the socket (dup2 onto fd_, so fd() never changes) if the interface was
+  /// unregistered or its index changed; reports kUp when the interface is up and running.
+  void RetryLink(std::int64_t now_ns) noexcept;
+  void EnterDown(std::int64_t now_ns) noexcept;
+  void OnErrorFrame(std::uint32_t error_class, const std::uint8_t* data) noexcept;
 
   Options options_;
   int fd_{-1};
@@ -65,6 +81,8 @@ class SocketCan final : public CanSource {
   std::int64_t next_retry_ns_{0};
   std::uint64_t tx_errors_{0};
   std::uint64_t tx_frames_{0};
+  std::vector<KernelFilter> kernel_filters_;
+  bool need_reopen_{false};  ///< the kernel unbound the socket (ENODEV)
 };
 
 }  // namespace brake_hil::drivers::can

@@ -24,30 +24,30 @@ struct ValveSnapshot {
   double er_kpag{0.0};
   double mr_kpag{0.0};
   double bp_head_kpag{0.0};
-  double p13_kpag{0.0};          ///< relay intermediate chamber (paper eq 42)
-  double er_target_kpag{0.0};    ///< regulating valve cut-off pressure P_C
-  std::uint8_t relay_state{0};   ///< 0 lap, 1 supply, 2 exhaust (models::RelayState)
+  double p13_kpag{0.0};         ///< relay intermediate chamber (paper eq 42)
+  double er_target_kpag{0.0};   ///< regulating valve cut-off pressure P_C
+  std::uint8_t relay_state{0};  ///< 0 lap, 1 supply, 2 exhaust (models::RelayState)
   bool cutoff_open{false};
-  double flow_kg_s{0.0};         ///< net air into the pipe at the head (flow indicator)
+  double flow_kg_s{0.0};  ///< net air into the pipe at the head (flow indicator)
   double loco_bc_kpag{0.0};
   bool penalty_active{false};
   bool stand_timeout{false};
-  bool deadline_fault{false};    ///< a deadline fault happened in the last second
+  bool deadline_fault{false};  ///< a deadline fault happened in the last second
   bool emergency{false};
 };
 
 /// One accepted stand command, as applied (published for every accepted frame, so a
 /// subscriber sees the frame-to-LCM latency).
 struct CommandEvent {
-  std::int64_t utime{0};          ///< wall clock when the loop applied it
-  std::int64_t frame_utime{0};    ///< the CAN frame's receive timestamp (kernel), us epoch
-  std::int64_t step{0};           ///< model step at which it takes effect
+  std::int64_t utime{0};        ///< wall clock when the loop applied it
+  std::int64_t frame_utime{0};  ///< the CAN frame's receive timestamp (kernel), us epoch
+  std::int64_t step{0};         ///< model step at which it takes effect
   std::uint8_t counter{0};
-  std::uint8_t handle{0};         ///< as commanded
+  std::uint8_t handle{0};  ///< as commanded
   double service_fraction{0.0};
   double independent_fraction{0.0};
   bool bail_off{false};
-  double er_kpag{0.0};            ///< state after the step that applied it
+  double er_kpag{0.0};  ///< state after the step that applied it
   double bp_head_kpag{0.0};
 };
 
@@ -56,12 +56,12 @@ struct TrainSnapshot {
   std::int64_t utime{0};
   std::int64_t step{0};
   double t_s{0.0};
-  std::vector<double> node_x_m;        ///< node positions along the pipe from the head
-  std::vector<double> bp_kpag;         ///< per node
-  std::vector<double> flow_kg_s;       ///< per node, mass flow along the pipe (rho u A)
-  std::vector<double> car_bp_kpag;     ///< per car, at its branch node
+  std::vector<double> node_x_m;     ///< node positions along the pipe from the head
+  std::vector<double> bp_kpag;      ///< per node
+  std::vector<double> flow_kg_s;    ///< per node, mass flow along the pipe (rho u A)
+  std::vector<double> car_bp_kpag;  ///< per car, at its branch node
   std::vector<double> car_aux_kpag;
-  std::vector<double> car_er_kpag;     ///< emergency reservoir
+  std::vector<double> car_er_kpag;  ///< emergency reservoir
   std::vector<double> car_bc_kpag;
   std::vector<std::uint8_t> car_mode;  ///< models::CcuMode value per car
   void Resize(int num_nodes, int num_cars) {
@@ -79,13 +79,13 @@ struct TrainSnapshot {
 /// Loop timing and fault counters (cumulative since start unless said otherwise).
 struct LoopStats {
   std::int64_t utime{0};
-  std::int64_t ticks{0};        ///< model steps run
-  std::int64_t wakeups{0};      ///< loop iterations (a catch-up runs several ticks per wakeup)
+  std::int64_t ticks{0};    ///< model steps run
+  std::int64_t wakeups{0};  ///< loop iterations (a catch-up runs several ticks per wakeup)
   double period_s{0.0};
   double budget_s{0.0};
-  std::int64_t overruns{0};     ///< ticks whose compute (thread CPU) exceeded the budget
+  std::int64_t overruns{0};  ///< ticks whose compute (thread CPU) exceeded the budget
   std::int64_t catchup_ticks{0};
-  std::int64_t resyncs{0};      ///< lateness beyond the catch-up bound: time jumped
+  std::int64_t resyncs{0};  ///< lateness beyond the catch-up bound: time jumped
   std::int64_t deadline_faults{0};
   // Compute time per tick (thread CPU), seconds.
   double cpu_p50_s{0.0}, cpu_p99_s{0.0}, cpu_max_s{0.0};

@@ -1,0 +1,185 @@
+#include "drivers/can/brake_stand_codec.h"
+
+#include <cmath>
+
+namespace brake_hil::drivers::can {
+namespace {
+
+// Byte positions (config/can/brake-stand.dbc).
+constexpr int kCmdHandle = 0;
+constexpr int kCmdService = 1;
+constexpr int kCmdIndependent = 2;
+constexpr int kCmdFlags = 3;
+constexpr int kCounterByte = 6;  // both STAND_COMMAND and EMULATOR_STATUS
+constexpr int kCrcByte = 7;
+constexpr int kStatusFlags = 2;
+
+constexpr std::uint8_t kBailOffBit = 0x01;
+constexpr std::uint8_t kPenaltyBit = 0x01;
+constexpr std::uint8_t kStandTimeoutBit = 0x02;
+constexpr std::uint8_t kDeadlineFaultBit = 0x04;
+constexpr std::uint8_t kEmergencyBit = 0x08;
+constexpr std::uint8_t kCounterMask = 0x0F;
+
+// Nearest raw step of `value / lsb`, clamped to [0, max_raw]; NaN gives 0.
+unsigned RoundClamp(double value, double lsb, unsigned max_raw) noexcept {
+  const double raw = std::floor(value / lsb + 0.5);
+  if (!(raw > 0.0)) return 0;  // also NaN
+  if (raw >= static_cast<double>(max_raw)) return max_raw;
+  return static_cast<unsigned>(raw);
+}
+
+void PutU16(std::uint8_t* p, unsigned v) noexcept {
+  p[0] = static_cast<std::uint8_t>(v & 0xFFu);
+  p[1] = static_cast<std::uint8_t>((v >> 8) & 0xFFu);
+}
+
+unsigned GetU16(const std::uint8_t* p) noexcept {
+  return static_cast<unsigned>(p[0]) | (static_cast<unsigned>(p[1]) << 8);
+}
+
+void StartFrame(std::uint32_t id, CanFrame* out) noexcept {
+  *out = CanFrame{};
+  out->id = id;
+  out->dlc = kFrameDlc;
+}
+
+// Identifier and flags, then length (the first two checks of every decoder).
+RejectReason CheckHeader(const CanFrame& f, std::uint32_t id) noexcept {
+  if (f.is_extended || f.is_remote || f.is_error || f.id != id) return RejectReason::kWrongId;
+  if (f.dlc != kFrameDlc) return RejectReason::kWrongLength;
+  return RejectReason::kNone;
+}
+
+bool CrcMatches(const CanFrame& f) noexcept {
+  return Crc8J1850(f.data, kCrcByte) == f.data[kCrcByte];
+}
+
+}  // namespace
+
+const char* RejectReasonName(RejectReason r) noexcept {
+  switch (r) {
+    case RejectReason::kNone:
+      return "none";
+    case RejectReason::kWrongId:
+      return "wrong_id";
+    case RejectReason::kWrongLength:
+      return "wrong_length";
+    case RejectReason::kBadCrc:
+      return "bad_crc";
+    case RejectReason::kOutOfRange:
+      return "out_of_range";
+    case RejectReason::kRepeatedCounter:
+      return "repeated_counter";
+    case RejectReason::kSkippedCounter:
+      return "skipped_counter";
+  }
+  return "unknown";
+}
+
+std::uint8_t Crc8J1850(const std::uint8_t* data, std::size_t n) noexcept {
+  std::uint8_t crc = 0xFF;
+  for (std::size_t i = 0; i < n; ++i) {
+    crc = static_cast<std::uint8_t>(crc ^ data[i]);
+    for (int b = 0; b < 8; ++b) {
+      crc = (crc & 0x80u) != 0 ? static_cast<std::uint8_t>((crc << 1) ^ 0x1Du)
+                               : static_cast<std::uint8_t>(crc << 1);
+    }
+  }
+  return static_cast<std::uint8_t>(crc ^ 0xFFu);
+}
+
+void EncodeCommand(const StandCommand& cmd, std::uint32_t id, CanFrame* out) noexcept {
+  StartFrame(id, out);
+  // The handle goes out as given (a value > kHandleMax is rejected by DecodeCommand), so a
+  // test stand can send an out-of-range command on purpose.
+  out->data[kCmdHandle] = cmd.handle;
+  out->data[kCmdService] =
+      static_cast<std::uint8_t>(RoundClamp(cmd.service_fraction, kFractionPerBit, kFractionRawMax));
+  out->data[kCmdIndependent] = static_cast<std::uint8_t>(
+      RoundClamp(cmd.independent_fraction, kFractionPerBit, kFractionRawMax));
+  out->data[kCmdFlags] = cmd.bail_off ? kBailOffBit : 0;
+  out->data[kCounterByte] = static_cast<std::uint8_t>(cmd.counter & kCounterMask);
+  out->data[kCrcByte] = Crc8J1850(out->data, kCrcByte);
+}
+
+RejectReason DecodeCommand(const CanFrame& frame, std::uint32_t id, StandCommand* out) noexcept {
+  if (const RejectReason r = CheckHeader(frame, id); r != RejectReason::kNone) return r;
+  if (!CrcMatches(frame)) return RejectReason::kBadCrc;
+  const std::uint8_t* d = frame.data;
+  if (d[kCmdHandle] > kHandleMax || d[kCmdService] > kFractionRawMax ||
+      d[kCmdIndependent] > kFractionRawMax || (d[kCmdFlags] & ~kBailOffBit) != 0 || d[4] != 0 ||
+      d[5] != 0 || (d[kCounterByte] & ~kCounterMask) != 0) {
+    return RejectReason::kOutOfRange;
+  }
+  out->handle = d[kCmdHandle];
+  out->service_fraction = d[kCmdService] * kFractionPerBit;
+  out->independent_fraction = d[kCmdIndependent] * kFractionPerBit;
+  out->bail_off = (d[kCmdFlags] & kBailOffBit) != 0;
+  out->counter = static_cast<std::uint8_t>(d[kCounterByte] & kCounterMask);
+  return RejectReason::kNone;
+}
+
+RejectReason AliveCounterCheck::Check(std::uint8_t counter) noexcept {
+  if (counter > kCounterMask) return RejectReason::kOutOfRange;  // not from DecodeCommand
+  if (!has_last_) {
+    has_last_ = true;
+    last_ = counter;
+    return RejectReason::kSkippedCounter;
+  }
+  if (counter == last_) return RejectReason::kRepeatedCounter;
+  const bool next = counter == ((last_ + 1) & kCounterMask);
+  last_ = counter;  // the reference is always the latest CRC-valid frame
+  return next ? RejectReason::kNone : RejectReason::kSkippedCounter;
+}
+
+void EncodeGauges(const Gauges& g, std::uint32_t id, CanFrame* out) noexcept {
+  StartFrame(id, out);
+  const double values[4] = {g.er_psig, g.bp_psig, g.mr_psig, g.loco_bc_psig};
+  for (int i = 0; i < 4; ++i) PutU16(out->data + 2 * i, RoundClamp(values[i], kPsiPerBit, 0xFFFF));
+}
+
+RejectReason DecodeGauges(const CanFrame& frame, std::uint32_t id, Gauges* out) noexcept {
+  if (const RejectReason r = CheckHeader(frame, id); r != RejectReason::kNone) return r;
+  const std::uint8_t* d = frame.data;
+  out->er_psig = GetU16(d + 0) * kPsiPerBit;
+  out->bp_psig = GetU16(d + 2) * kPsiPerBit;
+  out->mr_psig = GetU16(d + 4) * kPsiPerBit;
+  out->loco_bc_psig = GetU16(d + 6) * kPsiPerBit;
+  return RejectReason::kNone;
+}
+
+void EncodeStatus(const EmulatorStatus& s, std::uint32_t id, CanFrame* out) noexcept {
+  StartFrame(id, out);
+  PutU16(out->data, RoundClamp(s.flow_cfm, kCfmPerBit, 0xFFFF));
+  std::uint8_t flags = 0;
+  if (s.penalty_active) flags |= kPenaltyBit;
+  if (s.stand_timeout) flags |= kStandTimeoutBit;
+  if (s.deadline_fault) flags |= kDeadlineFaultBit;
+  if (s.emergency) flags |= kEmergencyBit;
+  out->data[kStatusFlags] = flags;
+  out->data[kCounterByte] = static_cast<std::uint8_t>(s.counter & kCounterMask);
+  out->data[kCrcByte] = Crc8J1850(out->data, kCrcByte);
+}
+
+RejectReason DecodeStatus(const CanFrame& frame, std::uint32_t id, EmulatorStatus* out) noexcept {
+  if (const RejectReason r = CheckHeader(frame, id); r != RejectReason::kNone) return r;
+  if (!CrcMatches(frame)) return RejectReason::kBadCrc;
+  const std::uint8_t* d = frame.data;
+  constexpr std::uint8_t kAllFlags =
+      kPenaltyBit | kStandTimeoutBit | kDeadlineFaultBit | kEmergencyBit;
+  if ((d[kStatusFlags] & ~kAllFlags) != 0 || d[3] != 0 || d[4] != 0 || d[5] != 0 ||
+      (d[kCounterByte] & ~kCounterMask) != 0) {
+    return RejectReason::kOutOfRange;
+  }
+  out->flow_cfm = GetU16(d) * kCfmPerBit;
+  const std::uint8_t f = d[kStatusFlags];
+  out->penalty_active = (f & kPenaltyBit) != 0;
+  out->stand_timeout = (f & kStandTimeoutBit) != 0;
+  out->deadline_fault = (f & kDeadlineFaultBit) != 0;
+  out->emergency = (f & kEmergencyBit) != 0;
+  out->counter = static_cast<std::uint8_t>(d[kCounterByte] & kCounterMask);
+  return RejectReason::kNone;
+}
+
+}  // namespace brake_hil::drivers::can

@@ -1,0 +1,284 @@
+#include "drivers/can/socketcan.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <sys/socket.h>
+#include <sys/uio.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstring>
+#include <utility>
+
+namespace brake_hil::drivers::can {
+namespace {
+
+// Error classes the receive path subscribes to (CAN_RAW_ERR_FILTER): those that say something
+// about the link. Bus errors (CAN_ERR_BUSERROR, CAN_ERR_PROT) can flood and are left out.
+constexpr can_err_mask_t kErrorMask =
+    CAN_ERR_BUSOFF | CAN_ERR_CRTL | CAN_ERR_RESTARTED | CAN_ERR_TX_TIMEOUT | CAN_ERR_ACK;
+
+// Receive control buffer: one SCM_TIMESTAMPNS timespec (fixed size: Read never allocates).
+constexpr std::size_t kControlBytes = CMSG_SPACE(sizeof(struct timespec));
+
+struct OpenFailure {
+  const char* call{nullptr};
+  int err{0};
+};
+
+// Copies the interface name into an ifreq (the caller has checked its length).
+void SetName(struct ifreq* ifr, const char* name) noexcept {
+  std::memset(ifr, 0, sizeof *ifr);
+  std::strncpy(ifr->ifr_name, name, IFNAMSIZ - 1);
+}
+
+// Creates, configures and binds a raw CAN socket. Allocates nothing, so the receive path can
+// call it to reopen. Returns the fd, or -1 with the failed call and errno in `*failure`.
+int OpenBound(const char* ifname, const void* filters, socklen_t filters_bytes, bool receive_errors,
+              bool receive_own, int* ifindex, OpenFailure* failure) noexcept {
+  const int fd = ::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (fd < 0) {
+    *failure = {"socket(PF_CAN)", errno};
+    return -1;
+  }
+  auto fail = [&](const char* call) {
+    *failure = {call, errno};
+    ::close(fd);
+    return -1;
+  };
+  struct ifreq ifr;
+  SetName(&ifr, ifname);
+  if (::ioctl(fd, SIOCGIFINDEX, &ifr) < 0) return fail("ioctl(SIOCGIFINDEX)");
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters, filters_bytes) < 0)
+    return fail("setsockopt(CAN_RAW_FILTER)");
+  const can_err_mask_t err_mask = receive_errors ? kErrorMask : 0;
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0)
+    return fail("setsockopt(CAN_RAW_ERR_FILTER)");
+  const int own = receive_own ? 1 : 0;
+  if (::setsockopt(fd, SOL_CAN_RAW, CAN_RAW_RECV_OWN_MSGS, &own, sizeof own) < 0)
+    return fail("setsockopt(CAN_RAW_RECV_OWN_MSGS)");
+  const int one = 1;
+  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) < 0)
+    return fail("setsockopt(SO_TIMESTAMPNS)");
+  struct sockaddr_can addr;
+  std::memset(&addr, 0, sizeof addr);
+  addr.can_family = AF_CAN;
+  addr.can_ifindex = ifr.ifr_ifindex;
+  if (::bind(fd, reinterpret_cast<const struct sockaddr*>(&addr), sizeof addr) < 0)
+    return fail("bind");
+  *ifindex = ifr.ifr_ifindex;
+  return fd;
+}
+
+std::string Hex(std::uint32_t v) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%X", v);
+  return buf;
+}
+
+}  // namespace
+
+SocketCan::SocketCan(Options options) : options_(std::move(options)) {}
+
+SocketCan::~SocketCan() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::unique_ptr<SocketCan> SocketCan::Open(const Options& options, std::string* error) {
+  std::unique_ptr<SocketCan> s(new SocketCan(options));
+  std::string ignored;
+  if (!s->Bind(error != nullptr ? error : &ignored)) return nullptr;
+  return s;
+}
+
+bool SocketCan::Bind(std::string* error) {
+  const std::string& name = options_.interface;
+  if (name.empty() || name.size() >= IFNAMSIZ) {
+    *error = "'" + name + "': not a network interface name (1.." + std::to_string(IFNAMSIZ - 1) +
+             " characters)";
+    return false;
+  }
+  static_assert(sizeof(KernelFilter) == sizeof(struct can_filter));
+  kernel_filters_.clear();
+  for (const CanFilter& f : options_.filters) {
+    const std::uint32_t id_mask = f.extended ? CAN_EFF_MASK : CAN_SFF_MASK;
+    if ((f.id & ~id_mask) != 0 || (f.mask & ~id_mask) != 0) {
+      *error = name + ": filter id " + Hex(f.id) + " mask " + Hex(f.mask) + " is not " +
+               (f.extended ? "29-bit" : "11-bit");
+      return false;
+    }
+    // EFF and RTR in the mask: the frame's flags must equal the filter's (an 11-bit filter never
+    // matches a 29-bit frame; remote requests never match).
+    kernel_filters_.push_back(
+        {f.id | (f.extended ? CAN_EFF_FLAG : 0u), f.mask | CAN_EFF_FLAG | CAN_RTR_FLAG});
+  }
+  // No filters: every data frame (the RTR flag must be clear; EFF either way).
+  if (kernel_filters_.empty()) kernel_filters_.push_back({0u, CAN_RTR_FLAG});
+
+  OpenFailure failure;
+  const int fd = OpenBound(name.c_str(), kernel_filters_.data(),
+                           static_cast<socklen_t>(kernel_filters_.size() * sizeof(KernelFilter)),
+                           options_.receive_errors, options_.receive_own, &ifindex_, &failure);
+  if (fd < 0) {
+    *error = name + ": " + failure.call + ": " + std::strerror(failure.err);
+    if (failure.err == EAFNOSUPPORT) *error += " (this kernel has no SocketCAN)";
+    if (failure.err == ENODEV) {
+      *error += " (no such interface";
+      if (name.rfind("vcan", 0) == 0)
+        *error += "; create it with 'ip link add dev " + name + " type vcan && ip link set up " +
+                  name + "'";
+      *error += ")";
+    }
+    return false;
+  }
+  fd_ = fd;
+  link_state_ = LinkState::kUp;
+  return true;
+}
+
+void SocketCan::EnterDown(std::int64_t now_ns) noexcept {
+  if (link_state_ != LinkState::kDown) {
+    ++counters_.link_down_events;
+    link_state_ = LinkState::kDown;
+    next_retry_ns_ = now_ns + options_.retry_period_ns;
+  }
+}
+
+void SocketCan::RetryLink(std::int64_t now_ns) noexcept {
+  next_retry_ns_ = now_ns + options_.retry_period_ns;
+  ++counters_.reopen_attempts;
+  struct ifreq ifr;
+  SetName(&ifr, options_.interface.c_str());
+  if (::ioctl(fd_, SIOCGIFINDEX, &ifr) < 0) return;  // still gone
+  if (need_reopen_ || ifr.ifr_ifindex != ifindex_) {
+    // Unregistered (the kernel dropped our binding and filters) or re-created under a new
+    // index: a fresh socket, moved onto fd_ so that a concurrent Write never sees a closed fd.
+    OpenFailure failure;
+    int index = 0;
+    const int fd = OpenBound(options_.interface.c_str(), kernel_filters_.data(),
+                             static_cast<socklen_t>(kernel_filters_.size() * sizeof(KernelFilter)),
+                             options_.receive_errors, options_.receive_own, &index, &failure);
+    if (fd < 0) return;
+    if (::dup2(fd, fd_) < 0) {
+      ::close(fd);
+      return;
+    }
+    ::close(fd);
+    ifindex_ = index;
+    need_reopen_ = false;
+  }
+  SetName(&ifr, options_.interface.c_str());
+  if (::ioctl(fd_, SIOCGIFFLAGS, &ifr) < 0) return;
+  if ((ifr.ifr_flags & IFF_UP) != 0 && (ifr.ifr_flags & IFF_RUNNING) != 0)
+    link_state_ = LinkState::kUp;
+}
+
+void SocketCan::OnErrorFrame(std::uint32_t error_class, const std::uint8_t* data) noexcept {
+  if ((error_class & CAN_ERR_RESTARTED) != 0 && link_state_ != LinkState::kDown)
+    link_state_ = LinkState::kUp;
+  if ((error_class & CAN_ERR_CRTL) != 0) {
+    const std::uint8_t c = data[1];
+    if ((c & (CAN_ERR_CRTL_RX_PASSIVE | CAN_ERR_CRTL_TX_PASSIVE)) != 0 &&
+        link_state_ == LinkState::kUp) {
+      link_state_ = LinkState::kErrorPassive;
+    } else if ((c & CAN_ERR_CRTL_ACTIVE) != 0 && link_state_ == LinkState::kErrorPassive) {
+      link_state_ = LinkState::kUp;
+    }
+  }
+  if ((error_class & CAN_ERR_BUSOFF) != 0 && link_state_ != LinkState::kBusOff) {
+    ++counters_.bus_off_events;
+    link_state_ = LinkState::kBusOff;
+  }
+}
+
+int SocketCan::Read(CanFrame* out, int max, std::int64_t now_ns) noexcept {
+  if (link_state_ == LinkState::kDown && now_ns >= next_retry_ns_) RetryLink(now_ns);
+  int n = 0;
+  // One recvmsg per iteration; a few extra for reported errors (ENETDOWN is reported once and
+  // frames may be queued behind it), so at most max + 4 syscalls.
+  for (int calls = 0; n < max && calls < max + 4; ++calls) {
+    struct can_frame cf;
+    struct iovec iov;
+    iov.iov_base = &cf;
+    iov.iov_len = sizeof cf;
+    alignas(struct cmsghdr) unsigned char control[kControlBytes];
+    struct msghdr msg;
+    std::memset(&msg, 0, sizeof msg);
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t r = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (r < 0) {
+      const int e = errno;
+      if (e == EAGAIN || e == EWOULDBLOCK) break;
+      if (e == EINTR) continue;
+      if (e == ENETDOWN || e == ENODEV) {
+        if (e == ENODEV) need_reopen_ = true;
+        EnterDown(now_ns);
+        continue;
+      }
+      ++counters_.read_errors;
+      break;
+    }
+    if (r != static_cast<ssize_t>(sizeof cf) || (msg.msg_flags & MSG_TRUNC) != 0) {
+      ++counters_.read_errors;  // not a classic CAN frame (CAN FD is not enabled)
+      continue;
+    }
+    CanFrame& f = out[n];
+    f.is_error = (cf.can_id & CAN_ERR_FLAG) != 0;
+    f.is_extended = !f.is_error && (cf.can_id & CAN_EFF_FLAG) != 0;
+    f.is_remote = !f.is_error && (cf.can_id & CAN_RTR_FLAG) != 0;
+    f.id = cf.can_id & (f.is_error ? CAN_ERR_MASK : f.is_extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+    f.dlc = cf.len > CAN_MAX_DLEN ? CAN_MAX_DLEN : cf.len;
+    std::memcpy(f.data, cf.data, sizeof f.data);
+    f.rx_time_ns = 0;
+    for (struct cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        struct timespec ts;
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        f.rx_time_ns = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+      }
+    }
+    if (f.is_error) {
+      ++counters_.error_frames;
+      OnErrorFrame(f.id, f.data);
+    } else {
+      ++counters_.frames;
+      if (link_state_ == LinkState::kDown || link_state_ == LinkState::kBusOff)
+        link_state_ = LinkState::kUp;  // frames flow again
+    }
+    ++n;
+  }
+  return n;
+}
+
+bool SocketCan::Write(const CanFrame& frame) noexcept {
+  if (frame.is_error || frame.dlc > CAN_MAX_DLEN ||
+      (frame.id & ~(frame.is_extended ? CAN_EFF_MASK : CAN_SFF_MASK)) != 0) {
+    ++tx_errors_;
+    return false;
+  }
+  struct can_frame cf;
+  std::memset(&cf, 0, sizeof cf);
+  cf.can_id =
+      frame.is_extended ? ((frame.id & CAN_EFF_MASK) | CAN_EFF_FLAG) : (frame.id & CAN_SFF_MASK);
+  if (frame.is_remote) cf.can_id |= CAN_RTR_FLAG;
+  cf.len = frame.dlc;
+  std::memcpy(cf.data, frame.data, sizeof cf.data);
+  const ssize_t w = ::write(fd_, &cf, sizeof cf);
+  if (w != static_cast<ssize_t>(sizeof cf)) {
+    ++tx_errors_;
+    return false;
+  }
+  ++tx_frames_;
+  return true;
+}
+
+}  // namespace brake_hil::drivers::can

@@ -1,0 +1,300 @@
+#include "rt/loop/hil_loop.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "models/common/units.h"
+
+namespace brake_hil::rt {
+
+using models::PaAbsToKpag;
+
+const char* LoopErrorName(LoopError e) noexcept {
+  switch (e) {
+    case LoopError::kNone:
+      return "none";
+    case LoopError::kNonFinite:
+      return "the model produced a non-finite state";
+  }
+  return "unknown";
+}
+
+HilLoop::HilLoop(models::AirBrakeSystem* system, drivers::can::CanSource* can, LoopClock* clock,
+                 StandSupervisor* supervisor, const HilLoopRings& rings,
+                 const HilLoopOptions& options)
+    : system_(system),
+      can_(can),
+      clock_(clock),
+      supervisor_(supervisor),
+      rings_(rings),
+      options_(options),
+      stats_(options.period_ns, options.budget_ns, options.timing) {
+  if (system == nullptr || can == nullptr || clock == nullptr || supervisor == nullptr)
+    throw std::invalid_argument("HilLoop: system, CAN source, clock and supervisor are required");
+  const double step_ns = system->step_s() * 1e9;
+  if (static_cast<std::int64_t>(std::llround(step_ns)) != options.period_ns)
+    throw std::invalid_argument("HilLoop: period_ns (" + std::to_string(options.period_ns) +
+                                " ns) must equal the model step (" + std::to_string(step_ns) +
+                                " ns)");
+  if (options.max_catchup < 0) throw std::invalid_argument("HilLoop: max_catchup must be >= 0");
+  if (options.train_every < 1) throw std::invalid_argument("HilLoop: train_every must be >= 1");
+  if (rings.train != nullptr) {
+    const auto nodes = static_cast<std::size_t>(system->num_nodes());
+    const auto cars = static_cast<std::size_t>(system->num_cars());
+    for (std::size_t i = 0; i < rings.train->capacity(); ++i) {
+      const drivers::TrainSnapshot& t = rings.train->slot(i);
+      if (t.node_x_m.size() != nodes || t.bp_kpag.size() != nodes || t.flow_kg_s.size() != nodes ||
+          t.car_bp_kpag.size() != cars || t.car_aux_kpag.size() != cars ||
+          t.car_er_kpag.size() != cars || t.car_bc_kpag.size() != cars || t.car_mode.size() != cars)
+        throw std::invalid_argument("HilLoop: train ring slot " + std::to_string(i) +
+                                    " is not sized for " + std::to_string(nodes) + " nodes and " +
+                                    std::to_string(cars) +
+                                    " cars (initialise the ring with HilLoop::InitTrainSnapshot)");
+    }
+  }
+  if (rings.stats != nullptr) {
+    const auto bins = static_cast<std::size_t>(stats_.cpu().num_bins());
+    for (std::size_t i = 0; i < rings.stats->capacity(); ++i) {
+      if (rings.stats->slot(i).cpu_hist.size() != bins)
+        throw std::invalid_argument("HilLoop: stats ring slot " + std::to_string(i) +
+                                    " cpu_hist is not sized to " + std::to_string(bins) +
+                                    " bins (initialise the ring with HilLoop::InitLoopStats)");
+    }
+  }
+  stats_every_ = std::max<std::int64_t>(
+      1, static_cast<std::int64_t>(std::llround(1e9 / static_cast<double>(options.period_ns))));
+  flow_per_q_ = system->pipe().area_m2() / system->pipe().rt();
+  mr_kpag_ = PaAbsToKpag(system->valve().params().main_reservoir_pa);
+}
+
+void HilLoop::InitTrainSnapshot(const models::AirBrakeSystem& system,
+                                drivers::TrainSnapshot* snapshot) {
+  snapshot->Resize(system.num_nodes(), system.num_cars());
+  for (int i = 0; i < system.num_nodes(); ++i) snapshot->node_x_m[i] = system.pipe().node_x_m(i);
+}
+
+void HilLoop::InitLoopStats(const HilLoopOptions& options, drivers::LoopStats* stats) {
+  stats->cpu_hist.assign(static_cast<std::size_t>(options.timing.compute_bins), 0);
+}
+
+void HilLoop::Start() noexcept {
+  start_ns_ = clock_->NowNs();
+  next_tick_ns_ = start_ns_;
+  supervisor_->Start(start_ns_);
+  started_ = true;
+}
+
+bool HilLoop::RunOnce() noexcept {
+  if (error_ != LoopError::kNone) return false;
+  if (!started_) Start();
+  const std::int64_t period = options_.period_ns;
+  const std::int64_t due_ns = next_tick_ns_;
+  clock_->SleepUntilNs(due_ns);
+  const std::int64_t now = clock_->NowNs();
+  if (now < due_ns) return true;  // woken early (a stop request): nothing is due yet
+  const std::int64_t late = now - due_ns;
+  last_lateness_ns_ = late;
+  stats_.AddWakeup(late);
+  // Ticks due: the one scheduled at due_ns and every later one at or before now.
+  const std::int64_t due = 1 + late / period;
+  const std::int64_t bound = 1 + static_cast<std::int64_t>(options_.max_catchup);
+  std::int64_t run = due;
+  if (due > bound) {
+    run = bound;
+    stats_.AddResync();
+    stats_.AddDeadlineFault();
+    skipped_ticks_ += due - bound;
+    last_fault_tick_ = ticks_;
+  }
+  stats_.AddCatchupTicks(run - 1);
+  // The next grid time after now (after a resync the skipped steps are never run).
+  next_tick_ns_ = due_ns + due * period;
+  for (std::int64_t i = 0; i < run; ++i) {
+    if (!Tick(due_ns + i * period)) return false;
+  }
+  return true;
+}
+
+void HilLoop::Run(const std::atomic<bool>& stop) noexcept {
+  if (!started_) Start();
+  while (!stop.load(std::memory_order_acquire)) {
+    if (!RunOnce()) return;
+  }
+}
+
+void HilLoop::set_loco_brake(const models::LocoBrake* brake) noexcept {
+  loco_ = brake;
+  if (brake != nullptr)
+    loco_state_ = brake->Charged(system_->bp_head_pa() - system_->valve().params().atmosphere_pa);
+}
+
+bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
+  // Exactly two ThreadCpuNs() calls per tick (FakeClock scripts rely on it).
+  const std::int64_t wall0 = clock_->NowNs();
+  const std::int64_t cpu0 = clock_->ThreadCpuNs();
+  const std::int64_t utime = clock_->WallUtime();
+
+  // 1. Drain CAN (bounded) into the supervisor.
+  int n_events = 0;
+  for (int r = 0; r < kMaxReadsPerTick; ++r) {
+    int n = can_->Read(frames_.data(), kFramesPerRead, tick_ns);
+    if (n < 0) n = 0;
+    if (n > kFramesPerRead) n = kFramesPerRead;
+    frames_read_ += n;
+    for (int i = 0; i < n; ++i) {
+      drivers::CommandEvent* ev = n_events < kMaxEventsPerTick ? &events_[n_events] : nullptr;
+      if (supervisor_->Process(frames_[i], tick_ns, ev)) {
+        if (ev != nullptr)
+          ++n_events;
+        else
+          ++events_overflowed_;
+      }
+    }
+    if (n < kFramesPerRead) break;
+    if (r == kMaxReadsPerTick - 1) ++drain_limit_hits_;
+  }
+  supervisor_->Update(tick_ns);
+
+  // 2. Inputs to the model.
+  system_->set_handle(supervisor_->applied());
+  // 3. Step.
+  const std::int64_t k = system_->step_count();
+  if (system_->Step() != models::StepStatus::kOk) {
+    error_ = LoopError::kNonFinite;
+    error_step_ = k;
+    return false;
+  }
+  ++ticks_;
+  if (loco_ != nullptr) {
+    // The locomotive's cylinders see the pipe at the head (the locomotive's own pipe).
+    models::LocoBrakeInput u;
+    u.independent_fraction = supervisor_->independent_fraction();
+    u.bail_off = supervisor_->bail_off();
+    u.emergency = system_->handle().position == models::HandlePosition::kEmergency;
+    u.bp_gauge_pa = system_->bp_head_pa() - system_->valve().params().atmosphere_pa;
+    loco_->Step(u, &loco_state_);
+  }
+
+  // 4. Publish.
+  if (rings_.valve != nullptr) {
+    if (drivers::ValveSnapshot* v = rings_.valve->TryBeginPush()) {
+      FillValve(utime, v);
+      rings_.valve->CommitPush();
+    }
+  }
+  if (rings_.commands != nullptr && n_events > 0) {
+    const double er = PaAbsToKpag(system_->er_pa());
+    const double bp = PaAbsToKpag(system_->bp_head_pa());
+    for (int i = 0; i < n_events; ++i) {
+      drivers::CommandEvent& e = events_[i];
+      e.utime = utime;
+      e.step = k;
+      e.er_kpag = er;
+      e.bp_head_kpag = bp;
+      rings_.commands->TryPush(e);
+    }
+  }
+  if (rings_.train != nullptr && ticks_ % options_.train_every == 0) {
+    if (drivers::TrainSnapshot* t = rings_.train->TryBeginPush()) {
+      FillTrain(utime, t);
+      rings_.train->CommitPush();
+    }
+  }
+  const std::int64_t cpu1 = clock_->ThreadCpuNs();
+  const std::int64_t wall1 = clock_->NowNs();
+  stats_.AddTick(cpu1 - cpu0, wall1 - wall0);
+  if (rings_.stats != nullptr && ticks_ % stats_every_ == 0) {
+    if (drivers::LoopStats* s = rings_.stats->TryBeginPush()) {
+      FillStats(utime, s);
+      rings_.stats->CommitPush();
+    }
+  }
+  return true;
+}
+
+bool HilLoop::DeadlineFaultRecent() const noexcept {
+  return last_fault_tick_ >= 0 && ticks_ - last_fault_tick_ <= stats_every_;
+}
+
+void HilLoop::FillValve(std::int64_t utime, drivers::ValveSnapshot* v) const noexcept {
+  const models::AirBrakeSystem& s = *system_;
+  const models::Valve26cOutputs out = s.ValveOutputs();
+  const models::HandleCommand& h = s.handle();
+  v->utime = utime;
+  v->step = s.step_count();
+  v->t_s = s.time_s();
+  v->handle = static_cast<std::uint8_t>(h.position);
+  v->service_fraction = h.service_fraction;
+  v->stand_handle = supervisor_->stand_command().handle;
+  v->independent_fraction = supervisor_->independent_fraction();
+  v->bail_off = supervisor_->bail_off();
+  v->er_kpag = PaAbsToKpag(s.er_pa());
+  v->mr_kpag = mr_kpag_;
+  v->bp_head_kpag = PaAbsToKpag(s.bp_head_pa());
+  v->p13_kpag = PaAbsToKpag(out.p13_pa);
+  v->er_target_kpag = PaAbsToKpag(out.regulating_target_pa);
+  v->relay_state = static_cast<std::uint8_t>(out.relay_state);
+  v->cutoff_open = out.cutoff_open;
+  v->flow_kg_s = out.pipe_inflow_kg_s;
+  v->loco_bc_kpag = loco_ != nullptr ? loco_state_.bc_pa * 1e-3 : 0.0;
+  v->penalty_active = supervisor_->penalty_active();
+  v->stand_timeout = supervisor_->stand_timeout();
+  v->deadline_fault = DeadlineFaultRecent();
+  v->emergency = h.position == models::HandlePosition::kEmergency;
+}
+
+void HilLoop::FillTrain(std::int64_t utime, drivers::TrainSnapshot* t) const noexcept {
+  const models::AirBrakeSystem& s = *system_;
+  t->utime = utime;
+  t->step = s.step_count();
+  t->t_s = s.time_s();
+  const double* p = s.p_pa();
+  const double* q = s.q();
+  const int n = s.num_nodes();
+  for (int i = 0; i < n; ++i) {
+    t->node_x_m[i] = s.pipe().node_x_m(i);
+    t->bp_kpag[i] = PaAbsToKpag(p[i]);
+    t->flow_kg_s[i] = q[i] * flow_per_q_;  // rho u A = (p / RT) u A = q A / (R T)
+  }
+  for (int c = 0; c < s.num_cars(); ++c) {
+    const models::CcuState x = s.car_state(c);
+    t->car_bp_kpag[c] = PaAbsToKpag(s.bp_car_pa(c));
+    t->car_aux_kpag[c] = PaAbsToKpag(x.aux_pa);
+    t->car_er_kpag[c] = PaAbsToKpag(x.er_pa);
+    t->car_bc_kpag[c] = PaAbsToKpag(x.bc_pa);
+    t->car_mode[c] = static_cast<std::uint8_t>(s.car_discrete(c).mode);
+  }
+}
+
+void HilLoop::FillStats(std::int64_t utime, drivers::LoopStats* s) const noexcept {
+  stats_.Fill(s);
+  s->utime = utime;
+  const StandCounters& c = supervisor_->counters();
+  s->can_frames = c.frames;
+  s->can_accepted = c.accepted;
+  s->can_rejected_crc = c.rejected_crc;
+  s->can_rejected_counter = c.rejected_repeated + c.rejected_skipped;
+  s->can_rejected_length = c.rejected_length;
+  s->can_rejected_range = c.rejected_range;
+  s->can_other_ids = c.other_ids;
+  const drivers::can::CanRxCounters& rx = can_->counters();
+  s->can_error_frames = static_cast<std::int64_t>(rx.error_frames);
+  s->can_link_down_events = static_cast<std::int64_t>(rx.link_down_events);
+  s->can_bus_off_events = static_cast<std::int64_t>(rx.bus_off_events);
+  s->can_link_state = static_cast<std::uint8_t>(can_->link_state());
+  s->stand_timeouts = c.timeouts;
+  s->penalties = c.penalties;
+  // Pushes the loop dropped on full rings (the publisher may add its own).
+  std::uint64_t drops = 0;
+  if (rings_.valve != nullptr) drops += rings_.valve->drops();
+  if (rings_.train != nullptr) drops += rings_.train->drops();
+  if (rings_.commands != nullptr) drops += rings_.commands->drops();
+  if (rings_.stats != nullptr) drops += rings_.stats->drops();
+  s->ring_drops = static_cast<std::int64_t>(drops);
+  s->lcm_publish_errors = 0;  // publisher's
+  s->can_tx_errors = 0;       // publisher's
+}
+
+}  // namespace brake_hil::rt

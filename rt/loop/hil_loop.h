@@ -1,0 +1,179 @@
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+
+#include "drivers/can/can_frame.h"
+#include "drivers/can/can_source.h"
+#include "drivers/common/hil_snapshot.h"
+#include "models/air_brake/air_brake_system.h"
+#include "models/loco_brake/loco_brake.h"
+#include "rt/loop/clock.h"
+#include "rt/loop/spsc_ring.h"
+#include "rt/loop/stand_supervisor.h"
+#include "rt/loop/timing_stats.h"
+
+namespace brake_hil::rt {
+
+struct HilLoopOptions {
+  std::int64_t period_ns{1'000'000};  ///< must equal the model step
+  std::int64_t budget_ns{500'000};    ///< compute (thread CPU) per tick above this = overrun
+  /// Most catch-up ticks run back to back after the on-time tick of one wakeup (so a wakeup
+  /// runs at most 1 + max_catchup ticks).
+  int max_catchup{10};
+  int train_every{20};  ///< TrainSnapshot every this many ticks (20 -> 50 Hz at 1 ms)
+  TimingStatsOptions timing{};
+};
+
+/// Where the loop publishes. Any ring may be null (not published). Train slots must be sized
+/// for the system (InitTrainSnapshot) and stats slots' cpu_hist to the compute histogram
+/// (InitLoopStats); the constructor checks this.
+struct HilLoopRings {
+  SpscRing<drivers::ValveSnapshot>* valve{nullptr};    ///< every tick
+  SpscRing<drivers::TrainSnapshot>* train{nullptr};    ///< every train_every ticks
+  SpscRing<drivers::CommandEvent>* commands{nullptr};  ///< every accepted command
+  SpscRing<drivers::LoopStats>* stats{nullptr};        ///< every second of model time
+};
+
+enum class LoopError : std::uint8_t {
+  kNone = 0,
+  kNonFinite = 1,  ///< the model produced a non-finite state; the loop stopped
+};
+const char* LoopErrorName(LoopError e) noexcept;
+
+/// The real-time loop: a fixed-period schedule on an absolute monotonic time grid, one model
+/// step per period.
+///
+/// Schedule. Tick k is due at start + k * period (plus whole periods skipped by resyncs, see
+/// below). RunOnce() sleeps until the next due time, measures the lateness of the wakeup and
+/// runs every tick that is due: 1 normally; when the wakeup is late by whole periods the missed
+/// ticks run back to back (catch-up ticks), so model time stays locked to the schedule
+/// (step_count * period == due time of the next tick - start - lag). If more than
+/// 1 + max_catchup ticks are due, it runs 1 + max_catchup, counts one resync and one deadline
+/// fault, and moves the schedule to the first grid time after now: the remaining due steps are
+/// skipped, so from then on model time lags wall time by the skipped steps (model_lag_ns(), a
+/// whole number of periods). Model time itself stays exact: t = t0 + k dt (the model never
+/// takes a longer step).
+///
+/// Tick. Drains the CAN source (reads of kFramesPerRead frames until fewer come back, at most
+/// kMaxReadsPerTick reads, so at most 256 frames per tick), feeds every frame to the supervisor
+/// with the tick's due time, runs its timeout rule, sets the applied handle, steps the model,
+/// fills and pushes a ValveSnapshot (every tick), the CommandEvents of accepted frames, a
+/// TrainSnapshot (every train_every ticks) and LoopStats (every second of model time), and
+/// records the tick's compute time (thread CPU and wall, read at the start and end of the tick:
+/// exactly two ThreadCpuNs() calls per tick).
+///
+/// Published values: ValveSnapshot and TrainSnapshot carry the state after the step (step =
+/// k + 1, t = (k + 1) dt); a CommandEvent's `step` is k, the step whose interval [k dt,
+/// (k + 1) dt) the command drives, with er/bp after it and utime = the tick's wall clock.
+/// LoopStats::ring_drops is the sum of the loop's four rings' drops(); lcm_publish_errors and
+/// can_tx_errors are zeroed for the publisher to fill.
+///
+/// Real-time safety: after construction nothing allocates, locks, logs or throws; the only
+/// calls out are CanSource::Read, the LoopClock and the rings. Owns nothing: every pointer
+/// given to the constructor must outlive the loop.
+class HilLoop {
+ public:
+  static constexpr int kFramesPerRead = 64;
+  static constexpr int kMaxReadsPerTick = 4;
+  static constexpr int kMaxEventsPerTick = kFramesPerRead * kMaxReadsPerTick;
+
+  /// Throws std::invalid_argument if a required pointer is null, period_ns differs from the
+  /// model step (to the nanosecond), budget_ns < 1, max_catchup < 0, train_every < 1, a train
+  /// slot is not sized for the system or a stats slot's cpu_hist is not sized to the bins.
+  HilLoop(models::AirBrakeSystem* system, drivers::can::CanSource* can, LoopClock* clock,
+          StandSupervisor* supervisor, const HilLoopRings& rings, const HilLoopOptions& options);
+
+  HilLoop(const HilLoop&) = delete;
+  HilLoop& operator=(const HilLoop&) = delete;
+
+  /// Sizes a TrainSnapshot for `system` and fills its node positions (ring init functor).
+  static void InitTrainSnapshot(const models::AirBrakeSystem& system,
+                                drivers::TrainSnapshot* snapshot);
+  /// Sizes LoopStats::cpu_hist for `options` (ring init functor).
+  static void InitLoopStats(const HilLoopOptions& options, drivers::LoopStats* stats);
+
+  /// Anchors the schedule at clock->NowNs() (tick 0 due now) and starts the supervisor's
+  /// timeout clock there. Run() calls it if it has not been called.
+  void Start() noexcept;
+  /// One wakeup (see the class comment). Returns false once the loop has stopped on an error.
+  bool RunOnce() noexcept;
+  /// RunOnce() until `stop` is set or an error stops the loop (see error()). Never throws.
+  void Run(const std::atomic<bool>& stop) noexcept;
+  /// One tick as if due at monotonic time `tick_ns` (RunOnce calls this; tests may call it
+  /// directly). Returns false, and sets error(), if the model step failed.
+  bool Tick(std::int64_t tick_ns) noexcept;
+
+  // --- State and counters ---------------------------------------------------------------------
+  bool started() const noexcept { return started_; }
+  LoopError error() const noexcept { return error_; }
+  std::int64_t error_step() const noexcept { return error_step_; }  ///< step k that failed
+  std::int64_t start_ns() const noexcept { return start_ns_; }
+  std::int64_t next_tick_ns() const noexcept { return next_tick_ns_; }
+  std::int64_t ticks() const noexcept { return ticks_; }  ///< ticks run by this loop
+  std::int64_t wakeups() const noexcept { return stats_.wakeups(); }
+  std::int64_t catchup_ticks() const noexcept { return stats_.catchup_ticks(); }
+  std::int64_t resyncs() const noexcept { return stats_.resyncs(); }
+  std::int64_t deadline_faults() const noexcept { return stats_.deadline_faults(); }
+  std::int64_t overruns() const noexcept { return stats_.overruns(); }
+  /// Model steps skipped by resyncs, as time: wall schedule - model schedule.
+  std::int64_t model_lag_ns() const noexcept { return skipped_ticks_ * options_.period_ns; }
+  std::int64_t skipped_ticks() const noexcept { return skipped_ticks_; }
+  std::int64_t last_lateness_ns() const noexcept { return last_lateness_ns_; }
+  std::int64_t frames_read() const noexcept { return frames_read_; }
+  /// Ticks that stopped draining CAN at kMaxReadsPerTick reads (frames left for the next tick).
+  std::int64_t drain_limit_hits() const noexcept { return drain_limit_hits_; }
+  /// CommandEvents that did not fit the per-tick buffer (never with the current bounds).
+  std::int64_t events_overflowed() const noexcept { return events_overflowed_; }
+  const TimingStats& timing() const noexcept { return stats_; }
+  const HilLoopOptions& options() const noexcept { return options_; }
+  const models::AirBrakeSystem& system() const noexcept { return *system_; }
+  const StandSupervisor& supervisor() const noexcept { return *supervisor_; }
+  /// Adds the locomotive's own brake (independent brake, bail-off, 26F automatic), stepped
+  /// with the same dt after the air brake, charged at the current head pressure. Optional:
+  /// without it the loco cylinder gauge reads 0. Call before Start().
+  void set_loco_brake(const models::LocoBrake* brake) noexcept;
+  const models::LocoBrakeState& loco_brake_state() const noexcept { return loco_state_; }
+  /// The statistics as published once a second, now (for the exit summary).
+  void FillFinalStats(std::int64_t utime, drivers::LoopStats* s) const noexcept {
+    FillStats(utime, s);
+  }
+
+ private:
+  void FillValve(std::int64_t utime, drivers::ValveSnapshot* v) const noexcept;
+  void FillTrain(std::int64_t utime, drivers::TrainSnapshot* t) const noexcept;
+  void FillStats(std::int64_t utime, drivers::LoopStats* s) const noexcept;
+  bool DeadlineFaultRecent() const noexcept;
+
+  models::AirBrakeSystem* system_;
+  drivers::can::CanSource* can_;
+  LoopClock* clock_;
+  StandSupervisor* supervisor_;
+  const models::LocoBrake* loco_{nullptr};
+  models::LocoBrakeState loco_state_{};
+  HilLoopRings rings_;
+  HilLoopOptions options_;
+  TimingStats stats_;
+  std::int64_t stats_every_{1000};  // ticks per second of model time
+  double flow_per_q_{0.0};          // rho u A = q A / (R T), kg/s per Pa m/s
+  double mr_kpag_{0.0};
+
+  bool started_{false};
+  LoopError error_{LoopError::kNone};
+  std::int64_t error_step_{-1};
+  std::int64_t start_ns_{0};
+  std::int64_t next_tick_ns_{0};
+  std::int64_t ticks_{0};
+  std::int64_t skipped_ticks_{0};
+  std::int64_t last_lateness_ns_{0};
+  std::int64_t last_fault_tick_{-1};
+  std::int64_t frames_read_{0};
+  std::int64_t drain_limit_hits_{0};
+  std::int64_t events_overflowed_{0};
+
+  std::array<drivers::can::CanFrame, kFramesPerRead> frames_{};
+  std::array<drivers::CommandEvent, kMaxEventsPerTick> events_{};
+};
+
+}  // namespace brake_hil::rt

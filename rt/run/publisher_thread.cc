@@ -1,0 +1,190 @@
+#include "rt/run/publisher_thread.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "drivers/can/brake_stand_codec.h"
+#include "drivers/can/socketcan.h"
+#include "drivers/lcm/lcm_publisher.h"
+
+namespace brake_hil::rt {
+namespace {
+
+std::int64_t MonotonicNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+double Period(double hz) { return hz > 0.0 ? 1.0 / hz : 0.0; }
+
+// True when a channel with period `period_s` (<= 0: off) is due at model time t; advances its
+// schedule by whole periods (never a running sum of late times).
+bool Due(double t_s, double period_s, double* next_t_s) {
+  if (period_s <= 0.0 || t_s + 1e-9 < *next_t_s) return false;
+  *next_t_s = (std::floor(t_s / period_s + 1e-9) + 1.0) * period_s;
+  return true;
+}
+
+constexpr double kKpaPerPsi = 6.894757293168361;
+
+const char* HandleShort(std::uint8_t h) {
+  static const char* const kNames[] = {"release",      "min_reduction", "service_zone",
+                                       "full_service", "suppression",   "handle_off",
+                                       "emergency"};
+  return h < 7 ? kNames[h] : "?";
+}
+
+}  // namespace
+
+PublisherThread::PublisherThread(const PublisherOptions& options, const Rings& rings,
+                                 drivers::lcm::LcmPublisher* lcm, drivers::can::SocketCan* can_tx,
+                                 std::FILE* status_out)
+    : options_(options), rings_(rings), lcm_(lcm), can_tx_(can_tx), status_out_(status_out) {}
+
+PublisherThread::~PublisherThread() {
+  if (thread_.joinable()) StopAndFlush();
+}
+
+void PublisherThread::Start() {
+  const std::int64_t now = MonotonicNs();
+  next_gauges_ns_ = now;
+  next_status_ns_ = now;
+  next_print_ns_ = now + static_cast<std::int64_t>(options_.print_period_s * 1e9);
+  thread_ = std::thread([this] { Main(); });
+}
+
+void PublisherThread::StopAndFlush() {
+  stop_.store(true);
+  if (thread_.joinable()) thread_.join();
+}
+
+void PublisherThread::Main() {
+  const auto poll_ns = static_cast<long>(options_.poll_period_s * 1e9);
+  while (!stop_.load(std::memory_order_relaxed)) {
+    Drain();
+    const std::int64_t now = MonotonicNs();
+    SendCan(now);
+    if (options_.print_period_s > 0.0 && status_out_ != nullptr && now >= next_print_ns_) {
+      next_print_ns_ += static_cast<std::int64_t>(options_.print_period_s * 1e9);
+      if (next_print_ns_ < now) next_print_ns_ = now;
+      Print();
+    }
+    timespec ts{0, poll_ns};
+    nanosleep(&ts, nullptr);
+  }
+  Drain();  // final flush: everything the loop pushed before it stopped
+}
+
+void PublisherThread::Drain() {
+  auto count = [this](bool ok) {
+    if (ok) {
+      published_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      lcm_errors_.fetch_add(1, std::memory_order_relaxed);
+    }
+  };
+  // Commands first: every accepted command is published (this is the latency path).
+  if (rings_.command != nullptr) {
+    while (const drivers::CommandEvent* e = rings_.command->TryFront()) {
+      if (lcm_ != nullptr) count(lcm_->PublishCommand(*e));
+      rings_.command->Pop();
+    }
+  }
+  if (rings_.valve != nullptr) {
+    while (const drivers::ValveSnapshot* v = rings_.valve->TryFront()) {
+      valve_ = *v;
+      have_valve_ = true;
+      rings_.valve->Pop();
+      if (lcm_ != nullptr && Due(valve_.t_s, Period(options_.valve_hz), &next_valve_t_))
+        count(lcm_->PublishValve(valve_));
+    }
+  }
+  if (rings_.train != nullptr) {
+    while (const drivers::TrainSnapshot* t = rings_.train->TryFront()) {
+      const bool cars = Due(t->t_s, Period(options_.cars_hz), &next_cars_t_);
+      const bool pipe = Due(t->t_s, Period(options_.pipe_hz), &next_pipe_t_);
+      if (lcm_ != nullptr && (cars || pipe)) count(lcm_->PublishTrain(*t, pipe, cars));
+      if (options_.rear_car >= 0 && options_.rear_car < static_cast<int>(t->car_bp_kpag.size())) {
+        // Keep what the status line shows (copying the whole snapshot is not needed).
+        train_.t_s = t->t_s;
+        train_.car_bp_kpag.resize(1);
+        train_.car_bc_kpag.resize(1);
+        train_.car_bp_kpag[0] = t->car_bp_kpag[options_.rear_car];
+        train_.car_bc_kpag[0] = t->car_bc_kpag[options_.rear_car];
+      }
+      rings_.train->Pop();
+    }
+  }
+  if (rings_.stats != nullptr) {
+    while (const drivers::LoopStats* s = rings_.stats->TryFront()) {
+      stats_ = *s;
+      have_stats_ = true;
+      rings_.stats->Pop();
+      stats_.lcm_publish_errors = lcm_errors_.load();
+      stats_.can_tx_errors = can_tx_errors_.load();
+      if (lcm_ != nullptr) count(lcm_->PublishStats(stats_));
+    }
+  }
+}
+
+void PublisherThread::SendCan(std::int64_t now_ns) {
+  if (can_tx_ == nullptr || !have_valve_) return;
+  namespace can = drivers::can;
+  if (options_.gauges_period_s > 0.0 && now_ns >= next_gauges_ns_) {
+    next_gauges_ns_ += static_cast<std::int64_t>(options_.gauges_period_s * 1e9);
+    if (next_gauges_ns_ < now_ns) next_gauges_ns_ = now_ns;  // after a stall: no burst
+    can::Gauges g;
+    g.er_psig = valve_.er_kpag / kKpaPerPsi;
+    g.bp_psig = valve_.bp_head_kpag / kKpaPerPsi;
+    g.mr_psig = valve_.mr_kpag / kKpaPerPsi;
+    g.loco_bc_psig = valve_.loco_bc_kpag / kKpaPerPsi;
+    can::CanFrame f;
+    can::EncodeGauges(g, options_.gauges_id, &f);
+    if (can_tx_->Write(f)) {
+      gauge_frames_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      can_tx_errors_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  if (options_.status_period_s > 0.0 && now_ns >= next_status_ns_) {
+    next_status_ns_ += static_cast<std::int64_t>(options_.status_period_s * 1e9);
+    if (next_status_ns_ < now_ns) next_status_ns_ = now_ns;
+    can::EmulatorStatus s;
+    s.flow_cfm = can::KgPerSToScfm(std::max(0.0, valve_.flow_kg_s));
+    s.penalty_active = valve_.penalty_active;
+    s.stand_timeout = valve_.stand_timeout;
+    s.deadline_fault = valve_.deadline_fault;
+    s.emergency = valve_.emergency;
+    s.counter = status_counter_;
+    status_counter_ = static_cast<std::uint8_t>((status_counter_ + 1) & 0x0F);
+    can::CanFrame f;
+    can::EncodeStatus(s, options_.status_id, &f);
+    if (!can_tx_->Write(f)) can_tx_errors_.fetch_add(1, std::memory_order_relaxed);
+  }
+}
+
+void PublisherThread::Print() {
+  if (!have_valve_) return;
+  const drivers::ValveSnapshot& v = valve_;
+  std::fprintf(status_out_,
+               "t=%7.2f s %-13s ER %5.1f BP %5.1f psig | rear car BP %5.1f BC %5.1f | loco BC "
+               "%5.1f%s%s",
+               v.t_s, HandleShort(v.handle), v.er_kpag / kKpaPerPsi, v.bp_head_kpag / kKpaPerPsi,
+               train_.car_bp_kpag.empty() ? 0.0 : train_.car_bp_kpag[0] / kKpaPerPsi,
+               train_.car_bc_kpag.empty() ? 0.0 : train_.car_bc_kpag[0] / kKpaPerPsi,
+               v.loco_bc_kpag / kKpaPerPsi, v.penalty_active ? " PENALTY" : "",
+               v.stand_timeout ? " STAND-TIMEOUT" : "");
+  if (have_stats_) {
+    std::fprintf(
+        status_out_, " | tick cpu p99 %.0f us, late p99 %.0f us, overruns %lld, faults %lld",
+        stats_.cpu_p99_s * 1e6, stats_.late_p99_s * 1e6, static_cast<long long>(stats_.overruns),
+        static_cast<long long>(stats_.deadline_faults));
+  }
+  std::fputc('\n', status_out_);
+  std::fflush(status_out_);
+}
+
+}  // namespace brake_hil::rt

@@ -1,0 +1,354 @@
+#include "rt/run/run.h"
+
+#include <pthread.h>
+#include <signal.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "config/loader/can_map.h"
+#include "config/loader/config_error.h"
+#include "config/loader/scenario.h"
+#include "config/loader/train_config.h"
+#include "drivers/can/socketcan.h"
+#include "drivers/lcm/lcm_publisher.h"
+#include "models/air_brake/air_brake_system.h"
+#include "models/common/units.h"
+#include "rt/loop/clock.h"
+#include "rt/loop/hil_loop.h"
+#include "rt/loop/stand_supervisor.h"
+#include "rt/run/rt_setup.h"
+#include "rt/run/virtual_stand_source.h"
+
+namespace brake_hil::rt {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void OnSignal(int) { g_stop.store(true); }
+
+void InstallSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;  // no SA_RESTART: clock_nanosleep returns EINTR and the loop sees the stop
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+[[noreturn]] void BadFlag(const std::string& flag, const std::string& reason) {
+  throw config::ConfigError("(command line)", flag, reason);
+}
+
+std::string Num(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%g", v);
+  return buf;
+}
+
+void CheckRate(const std::string& flag, double hz) {
+  if (!(hz >= 0.0 && hz <= 1000.0) || !std::isfinite(hz))
+    BadFlag(flag, "must be in 0..1000 Hz (0 = channel off), got " + Num(hz));
+}
+
+std::int64_t EpochOffsetNs() {
+  timespec mono{}, real{};
+  clock_gettime(CLOCK_MONOTONIC, &mono);
+  clock_gettime(CLOCK_REALTIME, &real);
+  const auto ns = [](const timespec& t) {
+    return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+  };
+  return ns(real) - ns(mono);
+}
+
+void PrintSummary(std::FILE* out, const drivers::LoopStats& s, const HilLoop& loop,
+                  const PublisherThread& pub) {
+  std::fprintf(out,
+               "brake-hil run: %lld ticks (%.3f s of model time) in %lld wakeups; period %.3f "
+               "ms, budget %.0f us\n",
+               static_cast<long long>(loop.ticks()),
+               static_cast<double>(loop.system().step_count()) * loop.system().step_s(),
+               static_cast<long long>(loop.wakeups()), s.period_s * 1e3, s.budget_s * 1e6);
+  std::fprintf(out,
+               "  compute per tick (thread CPU): p50 %.1f us, p99 %.1f us, max %.1f us; wall "
+               "p50 %.1f us, p99 %.1f us, max %.1f us\n",
+               s.cpu_p50_s * 1e6, s.cpu_p99_s * 1e6, s.cpu_max_s * 1e6, s.wall_p50_s * 1e6,
+               s.wall_p99_s * 1e6, s.wall_max_s * 1e6);
+  std::fprintf(out, "  wake-up lateness: p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n",
+               s.late_p50_s * 1e6, s.late_p99_s * 1e6, s.late_p999_s * 1e6, s.late_max_s * 1e6);
+  std::fprintf(out,
+               "  overruns %lld, catch-up ticks %lld, resyncs %lld, deadline faults %lld "
+               "(model time behind wall time by %.3f s)\n",
+               static_cast<long long>(s.overruns), static_cast<long long>(s.catchup_ticks),
+               static_cast<long long>(s.resyncs), static_cast<long long>(s.deadline_faults),
+               static_cast<double>(loop.model_lag_ns()) * 1e-9);
+  std::fprintf(
+      out,
+      "  CAN: %lld frames, %lld commands accepted; rejected: crc %lld, counter %lld, "
+      "length %lld, range %lld; other IDs %lld, error frames %lld, link-down events "
+      "%lld, bus-off %lld\n",
+      static_cast<long long>(s.can_frames), static_cast<long long>(s.can_accepted),
+      static_cast<long long>(s.can_rejected_crc), static_cast<long long>(s.can_rejected_counter),
+      static_cast<long long>(s.can_rejected_length), static_cast<long long>(s.can_rejected_range),
+      static_cast<long long>(s.can_other_ids), static_cast<long long>(s.can_error_frames),
+      static_cast<long long>(s.can_link_down_events), static_cast<long long>(s.can_bus_off_events));
+  std::fprintf(out,
+               "  stand timeouts %lld, penalties %lld; published %lld LCM messages (%lld "
+               "errors), %lld gauge frames (%lld CAN TX errors), ring drops %lld\n",
+               static_cast<long long>(s.stand_timeouts), static_cast<long long>(s.penalties),
+               static_cast<long long>(pub.messages_published()),
+               static_cast<long long>(pub.lcm_errors()),
+               static_cast<long long>(pub.gauge_frames_sent()),
+               static_cast<long long>(pub.can_tx_errors()), static_cast<long long>(s.ring_drops));
+}
+
+bool WriteStatsJson(const std::string& path, const drivers::LoopStats& s, const HilLoop& loop,
+                    const std::string& train, int cars, const RtSetupResult& rt) {
+  std::ofstream f(path + ".partial");
+  if (!f) return false;
+  char host[256] = "?";
+  gethostname(host, sizeof(host) - 1);
+  f << "{\n";
+  f << "  \"train\": \"" << train << "\",\n  \"cars\": " << cars << ",\n";
+  f << "  \"host\": \"" << host << "\",\n";
+  f << "  \"cpus\": " << sysconf(_SC_NPROCESSORS_ONLN) << ",\n";
+  f << "  \"sched_fifo\": " << (rt.fifo ? "true" : "false")
+    << ", \"memory_locked\": " << (rt.memory_locked ? "true" : "false")
+    << ", \"pinned\": " << (rt.pinned ? "true" : "false") << ",\n";
+  f << "  \"period_s\": " << s.period_s << ", \"budget_s\": " << s.budget_s << ",\n";
+  f << "  \"ticks\": " << loop.ticks() << ", \"wakeups\": " << loop.wakeups() << ",\n";
+  f << "  \"overruns\": " << s.overruns << ", \"catchup_ticks\": " << s.catchup_ticks
+    << ", \"resyncs\": " << s.resyncs << ", \"deadline_faults\": " << s.deadline_faults << ",\n";
+  f << "  \"cpu_p50_s\": " << s.cpu_p50_s << ", \"cpu_p99_s\": " << s.cpu_p99_s
+    << ", \"cpu_max_s\": " << s.cpu_max_s << ",\n";
+  f << "  \"wall_p50_s\": " << s.wall_p50_s << ", \"wall_p99_s\": " << s.wall_p99_s
+    << ", \"wall_max_s\": " << s.wall_max_s << ",\n";
+  f << "  \"late_p50_s\": " << s.late_p50_s << ", \"late_p99_s\": " << s.late_p99_s
+    << ", \"late_p999_s\": " << s.late_p999_s << ", \"late_max_s\": " << s.late_max_s << ",\n";
+  f << "  \"can_frames\": " << s.can_frames << ", \"can_accepted\": " << s.can_accepted
+    << ", \"can_rejected_crc\": " << s.can_rejected_crc
+    << ", \"can_rejected_counter\": " << s.can_rejected_counter
+    << ", \"can_rejected_length\": " << s.can_rejected_length
+    << ", \"can_rejected_range\": " << s.can_rejected_range
+    << ", \"can_other_ids\": " << s.can_other_ids
+    << ", \"can_link_down_events\": " << s.can_link_down_events << ",\n";
+  f << "  \"stand_timeouts\": " << s.stand_timeouts << ", \"penalties\": " << s.penalties
+    << ", \"ring_drops\": " << s.ring_drops << ",\n";
+  f << "  \"cpu_hist_bin_s\": " << s.cpu_hist_bin_s << ",\n  \"cpu_hist\": [";
+  for (std::size_t i = 0; i < s.cpu_hist.size(); ++i) f << (i ? "," : "") << s.cpu_hist[i];
+  f << "]\n}\n";
+  f.close();
+  if (!f) return false;
+  return std::rename((path + ".partial").c_str(), path.c_str()) == 0;
+}
+
+}  // namespace
+
+int RunHil(const RunOptions& o) {
+  // ---- Configuration: everything is checked before anything starts. ----------------------
+  config::TrainConfig train = config::LoadTrain(o.train_path);
+  if (o.cars > 0) config::ResizeTrain(&train, o.cars, train.elements_per_car);
+  const config::CanMapConfig can_map = config::LoadCanMap(o.can_map_path);
+  const bool virtual_stand = o.can_interface == "virtual";
+  std::optional<config::Scenario> scenario;
+  if (virtual_stand) scenario = config::LoadScenario(o.scenario_path);
+  if (o.can_interface.empty()) BadFlag("--can", "must name an interface or 'virtual'");
+
+  const double step_s = train.air_brake.step_s;
+  if (!(std::abs(o.period_ms * 1e-3 - step_s) <= 1e-12))
+    BadFlag("--period-ms", "is " + Num(o.period_ms) + " ms but the train's model step is " +
+                               Num(step_s * 1e3) + " ms (simulation.step in " + train.file +
+                               "); the loop runs one model step per period");
+  if (!(o.budget_us > 0.0 && o.budget_us <= o.period_ms * 1e3))
+    BadFlag("--budget-us", "must be in (0, period] = (0, " + Num(o.period_ms * 1e3) + "] us, got " +
+                               Num(o.budget_us));
+  if (o.max_catchup < 0 || o.max_catchup > 1000)
+    BadFlag("--max-catchup", "must be in 0..1000, got " + std::to_string(o.max_catchup));
+  if (o.rt_priority < 0 || o.rt_priority > 99)
+    BadFlag("--rt-priority",
+            "must be in 0..99 (0 = no SCHED_FIFO), got " + std::to_string(o.rt_priority));
+  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+  if (o.cpu < -1 || o.cpu >= ncpu)
+    BadFlag("--cpu", "must be -1 (no pinning) or 0.." + std::to_string(ncpu - 1) + ", got " +
+                         std::to_string(o.cpu));
+  CheckRate("--valve-hz", o.publish.valve_hz);
+  CheckRate("--cars-hz", o.publish.cars_hz);
+  CheckRate("--pipe-hz", o.publish.pipe_hz);
+  CheckRate("--stats-hz", o.publish.stats_hz);
+  if (o.duration_s == 0.0 || (o.duration_s < 0.0 && o.duration_s != -1.0))
+    BadFlag("--duration", "must be > 0 s, got " + Num(o.duration_s));
+  std::string error;
+  if (!o.lcm_url.empty() && !drivers::lcm::ValidateLcmUrl(o.lcm_url, o.lcm_allow_network, &error))
+    BadFlag("--lcm-url", error);
+
+  // ---- Model. -------------------------------------------------------------------------------
+  auto system = std::make_unique<models::AirBrakeSystem>(train.air_brake);
+  system->SetCharged();
+
+  // ---- Edges. -------------------------------------------------------------------------------
+  std::unique_ptr<drivers::can::SocketCan> can_rx, can_tx;
+  std::unique_ptr<drivers::can::CanSource> virtual_source;
+  const std::int64_t epoch_offset_ns = EpochOffsetNs();
+  if (!virtual_stand) {
+    drivers::can::SocketCan::Options rx;
+    rx.interface = o.can_interface;
+    rx.filters.push_back({can_map.command_id, 0x7FF, false});
+    rx.receive_errors = true;
+    can_rx = drivers::can::SocketCan::Open(rx, &error);
+    if (can_rx) {
+      drivers::can::SocketCan::Options tx;
+      tx.interface = o.can_interface;
+      // The TX socket reads nothing: a filter no 11-bit data frame matches (RTR only).
+      tx.filters.push_back({0x7FF, 0x7FF, false});
+      tx.receive_errors = false;
+      can_tx = drivers::can::SocketCan::Open(tx, &error);
+    }
+    if (!can_rx || !can_tx) {
+      std::fprintf(stderr, "brake-hil: error: CAN interface unusable: %s\n", error.c_str());
+      return kRunExitCanUnusable;
+    }
+  }
+  std::unique_ptr<drivers::lcm::LcmPublisher> lcm;
+  if (!o.lcm_url.empty()) {
+    lcm = drivers::lcm::LcmPublisher::Create(o.lcm_url, drivers::lcm::ChannelNames{}, &error);
+    if (!lcm) BadFlag("--lcm-url", error);
+  }
+
+  // ---- Rings (every slot allocated here, before the loop). ---------------------------------
+  SpscRing<drivers::ValveSnapshot> valve_ring(1024);
+  SpscRing<drivers::TrainSnapshot> train_ring(
+      64, [&](drivers::TrainSnapshot& t) { HilLoop::InitTrainSnapshot(*system, &t); });
+  SpscRing<drivers::CommandEvent> command_ring(256);
+  HilLoopOptions loop_options;
+  loop_options.period_ns = std::llround(o.period_ms * 1e6);
+  loop_options.budget_ns = std::llround(o.budget_us * 1e3);
+  loop_options.max_catchup = o.max_catchup;
+  {
+    // Train snapshots at the finest grid both train channels need (cars 50 Hz, pipe 20 Hz at
+    // 1 ms: every 10 ticks).
+    auto ticks_of = [&](double hz) {
+      return hz > 0.0 ? std::max<long long>(1, std::llround(1.0 / (hz * step_s))) : 0LL;
+    };
+    long long a = ticks_of(o.publish.cars_hz), b = ticks_of(o.publish.pipe_hz);
+    auto gcd = [](long long x, long long y) {
+      while (y != 0) {
+        const long long r = x % y;
+        x = y;
+        y = r;
+      }
+      return x;
+    };
+    const long long every = a == 0 ? (b == 0 ? 1000 : b) : (b == 0 ? a : gcd(a, b));
+    loop_options.train_every = static_cast<int>(std::max<long long>(1, every));
+  }
+  SpscRing<drivers::LoopStats> stats_ring(
+      8, [&](drivers::LoopStats& s) { HilLoop::InitLoopStats(loop_options, &s); });
+
+  StandSupervisorConfig sup_cfg;
+  sup_cfg.command_id = can_map.command_id;
+  sup_cfg.timeout_s = can_map.command_timeout_s;
+  sup_cfg.penalty = can_map.penalty == config::CanMapConfig::kEmergency
+                        ? PenaltyHandle::kEmergency
+                        : PenaltyHandle::kFullService;
+  StandSupervisor supervisor(sup_cfg);
+
+  PublisherOptions pub_opt = o.publish;
+  pub_opt.gauges_id = can_map.gauges_id;
+  pub_opt.status_id = can_map.status_id;
+  pub_opt.gauges_period_s = can_map.gauges_period_s;
+  pub_opt.status_period_s = can_map.status_period_s;
+  pub_opt.mr_psig = models::PaAbsToPsig(train.air_brake.valve.main_reservoir_pa);
+  pub_opt.print_period_s = o.quiet ? 0.0 : 1.0;
+  pub_opt.rear_car = system->num_cars() - 1;
+  PublisherThread publisher(pub_opt, {&valve_ring, &train_ring, &command_ring, &stats_ring},
+                            lcm.get(), can_tx.get(), stdout);
+
+  // ---- Start: publisher first (it must not inherit SCHED_FIFO or take our signals). --------
+  InstallSignalHandlers();
+  {
+    sigset_t block, old;
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &block, &old);
+    publisher.Start();
+    pthread_sigmask(SIG_SETMASK, &old, nullptr);
+  }
+  RtSetupOptions rt_opt;
+  rt_opt.rt_priority = o.rt_priority;
+  rt_opt.cpu = o.cpu;
+  const RtSetupResult rt = SetUpRealTime(rt_opt);
+  for (const std::string& w : rt.warnings)
+    std::fprintf(stderr, "brake-hil: warning: %s\n", w.c_str());
+
+  MonotonicClock clock(&g_stop);
+  if (virtual_stand) {
+    virtual_source = std::make_unique<VirtualStandSource>(
+        *scenario, can_map.command_id, std::llround(can_map.command_period_s * 1e9), clock.NowNs(),
+        epoch_offset_ns);
+  }
+  drivers::can::CanSource* source =
+      virtual_stand ? virtual_source.get() : static_cast<drivers::can::CanSource*>(can_rx.get());
+  HilLoop loop(system.get(), source, &clock, &supervisor,
+               {&valve_ring, &train_ring, &command_ring, &stats_ring}, loop_options);
+
+  const models::LocoBrake loco_brake(train.loco_brake, step_s);
+  loop.set_loco_brake(&loco_brake);
+
+  std::int64_t max_steps = -1;
+  if (o.duration_s > 0.0) {
+    max_steps = std::llround(o.duration_s / step_s);
+  } else if (virtual_stand) {
+    max_steps = std::llround(scenario->duration_s / step_s);
+  }
+  std::printf(
+      "brake-hil run: %s (%d cars, %d nodes), stand on %s, LCM %s, period %.3f ms, "
+      "budget %.0f us%s\n",
+      train.name.c_str(), system->num_cars(), system->num_nodes(),
+      virtual_stand ? ("the built-in virtual stand playing " + scenario->file).c_str()
+                    : o.can_interface.c_str(),
+      o.lcm_url.empty() ? "off" : o.lcm_url.c_str(), o.period_ms, o.budget_us,
+      max_steps > 0
+          ? (", " + Num(static_cast<double>(max_steps) * step_s) + " s of model time").c_str()
+          : ", until Ctrl-C");
+  std::fflush(stdout);
+
+  loop.Start();
+  while (!g_stop.load(std::memory_order_relaxed)) {
+    if (max_steps > 0 && system->step_count() >= max_steps) break;
+    if (!loop.RunOnce()) break;
+  }
+
+  // ---- Stop: the last tick is complete; flush and report. -----------------------------------
+  drivers::LoopStats final_stats;
+  HilLoop::InitLoopStats(loop_options, &final_stats);
+  loop.FillFinalStats(clock.WallUtime(), &final_stats);
+  if (stats_ring.TryPush(final_stats)) {
+  }
+  publisher.StopAndFlush();
+  final_stats.ring_drops = static_cast<std::int64_t>(valve_ring.drops() + train_ring.drops() +
+                                                     command_ring.drops() + stats_ring.drops());
+  final_stats.lcm_publish_errors = publisher.lcm_errors();
+  final_stats.can_tx_errors = publisher.can_tx_errors();
+  PrintSummary(stdout, final_stats, loop, publisher);
+  if (!o.stats_json.empty() &&
+      !WriteStatsJson(o.stats_json, final_stats, loop, train.name, system->num_cars(), rt)) {
+    std::fprintf(stderr, "brake-hil: error: cannot write %s\n", o.stats_json.c_str());
+  }
+  if (loop.error() != LoopError::kNone) {
+    std::fprintf(stderr, "brake-hil: error: %s at model step %lld (t = %.3f s); the loop stopped\n",
+                 LoopErrorName(loop.error()), static_cast<long long>(loop.error_step()),
+                 static_cast<double>(loop.error_step()) * step_s);
+    return kRunExitModelFailure;
+  }
+  return kRunExitOk;
+}
+
+}  // namespace brake_hil::rt

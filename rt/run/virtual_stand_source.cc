@@ -1,0 +1,39 @@
+#include "rt/run/virtual_stand_source.h"
+
+#include "drivers/can/brake_stand_codec.h"
+
+namespace brake_hil::rt {
+
+namespace can = drivers::can;
+
+VirtualStandSource::VirtualStandSource(const config::Scenario& scenario, std::uint32_t command_id,
+                                       std::int64_t period_ns, std::int64_t start_ns,
+                                       std::int64_t epoch_offset_ns)
+    : scenario_(scenario),
+      id_(command_id),
+      period_ns_(period_ns),
+      start_ns_(start_ns),
+      epoch_offset_ns_(epoch_offset_ns) {}
+
+int VirtualStandSource::Read(can::CanFrame* out, int max, std::int64_t now_ns) noexcept {
+  int n = 0;
+  while (n < max) {
+    const std::int64_t due_ns = start_ns_ + next_k_ * period_ns_;
+    if (due_ns > now_ns) break;
+    const double t_s = static_cast<double>(next_k_ * period_ns_) * 1e-9;
+    const models::HandleCommand h = config::HandleAt(scenario_, t_s);
+    can::StandCommand cmd;
+    cmd.handle = static_cast<std::uint8_t>(h.position);
+    cmd.service_fraction = h.service_fraction;
+    cmd.counter = counter_;
+    can::EncodeCommand(cmd, id_, &out[n]);
+    out[n].rx_time_ns = due_ns + epoch_offset_ns_;
+    counter_ = static_cast<std::uint8_t>((counter_ + 1) & 0x0F);
+    ++next_k_;
+    ++n;
+  }
+  counters_.frames += static_cast<std::uint64_t>(n);
+  return n;
+}
+
+}  // namespace brake_hil::rt

@@ -1,0 +1,395 @@
+// Round trip of every brake_hil LCM message through LcmPublisher on a memq:// bus: publish,
+// receive with a subscriber on the same instance, decode, and compare every field with the
+// snapshot it came from. Doubles travel as raw IEEE-754 bits, so equality is exact.
+
+#include "drivers/lcm/lcm_publisher.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <lcm/lcm-cpp.hpp>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "brake_hil/brake_pipe_t.hpp"
+#include "brake_hil/cars_t.hpp"
+#include "brake_hil/loop_stats_t.hpp"
+#include "brake_hil/stand_command_t.hpp"
+#include "brake_hil/valve_state_t.hpp"
+#include "drivers/lcm/lcm_message_summary.h"
+
+namespace brake_hil::drivers::lcm {
+namespace {
+
+// Collects decoded messages of one type and the channels they arrived on.
+template <typename Message>
+struct Inbox {
+  void OnMessage(const ::lcm::ReceiveBuffer* /*rbuf*/, const std::string& channel,
+                 const Message* message) {
+    channels.push_back(channel);
+    messages.push_back(*message);
+  }
+  std::vector<std::string> channels;
+  std::vector<Message> messages;
+};
+
+// Dispatches until nothing more arrives within 50 ms (memq delivers synchronously into the
+// instance's queue, so the first timeout means the queue is empty).
+void Drain(::lcm::LCM& bus) {
+  while (bus.handleTimeout(50) > 0) {
+  }
+}
+
+std::unique_ptr<LcmPublisher> MakePublisher(const ChannelNames& names = {}) {
+  std::string error;
+  auto publisher = LcmPublisher::Create("memq://", names, &error);
+  EXPECT_NE(publisher, nullptr) << error;
+  return publisher;
+}
+
+// A value per index that no other field or element shares, and is not a round number.
+double Distinct(int i) { return 1000.0 + 0.123456789 * i + 1e-9 * i * i; }
+
+TrainSnapshot MakeTrain(int nodes, int cars) {
+  TrainSnapshot t;
+  t.Resize(nodes, cars);
+  t.utime = 1'765'000'000'123'456;
+  t.step = 123'456;
+  t.t_s = 123.456;
+  for (int i = 0; i < nodes; ++i) {
+    t.node_x_m[i] = 18.288 * i;
+    t.bp_kpag[i] = 620.5 - 0.01 * i;
+    t.flow_kg_s[i] = -0.25 + 1e-3 * i;
+  }
+  for (int i = 0; i < cars; ++i) {
+    t.car_bp_kpag[i] = Distinct(i);
+    t.car_aux_kpag[i] = Distinct(i + 1000);
+    t.car_er_kpag[i] = Distinct(i + 2000);
+    t.car_bc_kpag[i] = Distinct(i + 3000);
+    t.car_mode[i] = static_cast<std::uint8_t>(i % 4);
+  }
+  return t;
+}
+
+TEST(LcmPublisherTest, ValveRoundTripsEveryField) {
+  auto publisher = MakePublisher();
+  Inbox<brake_hil::valve_state_t> inbox;
+  publisher->lcm().subscribe("BRAKE_HIL_VALVE", &decltype(inbox)::OnMessage, &inbox);
+
+  ValveSnapshot v;
+  v.utime = 1'765'000'000'000'001;
+  v.step = 42;
+  v.t_s = 0.042;
+  v.handle = 2;
+  v.service_fraction = 0.375;
+  v.stand_handle = 3;
+  v.independent_fraction = 0.625;
+  v.bail_off = true;
+  v.er_kpag = 540.25;
+  v.mr_kpag = 930.5;
+  v.bp_head_kpag = 541.125;
+  v.p13_kpag = 539.0625;
+  v.er_target_kpag = 520.75;
+  v.relay_state = 2;
+  v.cutoff_open = true;
+  v.flow_kg_s = -0.0123;
+  v.loco_bc_kpag = 310.5;
+  v.penalty_active = true;
+  v.stand_timeout = false;
+  v.deadline_fault = true;
+  v.emergency = false;
+  ASSERT_TRUE(publisher->PublishValve(v));
+  v.step = 43;  // a second message must arrive as a separate, newer message
+  v.emergency = true;
+  ASSERT_TRUE(publisher->PublishValve(v));
+  Drain(publisher->lcm());
+
+  ASSERT_EQ(inbox.messages.size(), 2u);
+  const brake_hil::valve_state_t& m = inbox.messages[0];
+  EXPECT_EQ(inbox.channels[0], "BRAKE_HIL_VALVE");
+  EXPECT_EQ(m.utime, 1'765'000'000'000'001);
+  EXPECT_EQ(m.step, 42);
+  EXPECT_EQ(m.t_s, 0.042);
+  EXPECT_EQ(m.handle, brake_hil::valve_state_t::HANDLE_SERVICE_ZONE);
+  EXPECT_EQ(m.service_fraction, 0.375);
+  EXPECT_EQ(m.stand_handle, brake_hil::valve_state_t::HANDLE_FULL_SERVICE);
+  EXPECT_EQ(m.independent_fraction, 0.625);
+  EXPECT_TRUE(m.bail_off);
+  EXPECT_EQ(m.er_kpag, 540.25);
+  EXPECT_EQ(m.mr_kpag, 930.5);
+  EXPECT_EQ(m.bp_head_kpag, 541.125);
+  EXPECT_EQ(m.p13_kpag, 539.0625);
+  EXPECT_EQ(m.er_target_kpag, 520.75);
+  EXPECT_EQ(m.relay_state, brake_hil::valve_state_t::RELAY_EXHAUST);
+  EXPECT_TRUE(m.cutoff_open);
+  EXPECT_EQ(m.flow_kg_s, -0.0123);
+  EXPECT_EQ(m.loco_bc_kpag, 310.5);
+  EXPECT_TRUE(m.penalty_active);
+  EXPECT_FALSE(m.stand_timeout);
+  EXPECT_TRUE(m.deadline_fault);
+  EXPECT_FALSE(m.emergency);
+  EXPECT_EQ(inbox.messages[1].step, 43);
+  EXPECT_TRUE(inbox.messages[1].emergency);
+  EXPECT_EQ(publisher->published(), 2);
+  EXPECT_EQ(publisher->publish_errors(), 0);
+}
+
+TEST(LcmPublisherTest, TrainRoundTripsPipeAndCars201Nodes100Cars) {
+  auto publisher = MakePublisher();
+  Inbox<brake_hil::brake_pipe_t> pipes;
+  Inbox<brake_hil::cars_t> cars;
+  publisher->lcm().subscribe("BRAKE_HIL_PIPE", &decltype(pipes)::OnMessage, &pipes);
+  publisher->lcm().subscribe("BRAKE_HIL_CARS", &decltype(cars)::OnMessage, &cars);
+
+  const TrainSnapshot t = MakeTrain(201, 100);
+  ASSERT_TRUE(publisher->PublishTrain(t));
+  Drain(publisher->lcm());
+
+  ASSERT_EQ(pipes.messages.size(), 1u);
+  const brake_hil::brake_pipe_t& p = pipes.messages[0];
+  EXPECT_EQ(p.utime, t.utime);
+  EXPECT_EQ(p.step, t.step);
+  EXPECT_EQ(p.t_s, t.t_s);
+  ASSERT_EQ(p.num_nodes, 201);
+  EXPECT_EQ(p.x_m, t.node_x_m);
+  EXPECT_EQ(p.bp_kpag, t.bp_kpag);
+  EXPECT_EQ(p.flow_kg_s, t.flow_kg_s);
+
+  ASSERT_EQ(cars.messages.size(), 1u);
+  const brake_hil::cars_t& c = cars.messages[0];
+  EXPECT_EQ(c.utime, t.utime);
+  EXPECT_EQ(c.step, t.step);
+  EXPECT_EQ(c.t_s, t.t_s);
+  ASSERT_EQ(c.num_cars, 100);
+  EXPECT_EQ(c.bp_kpag, t.car_bp_kpag);
+  EXPECT_EQ(c.aux_kpag, t.car_aux_kpag);
+  EXPECT_EQ(c.emergency_res_kpag, t.car_er_kpag);
+  EXPECT_EQ(c.bc_kpag, t.car_bc_kpag);
+  ASSERT_EQ(c.mode.size(), 100u);
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(c.mode[i], t.car_mode[i]) << "car index " << i;
+  EXPECT_EQ(c.mode[3], brake_hil::cars_t::MODE_EMERGENCY);
+  EXPECT_EQ(publisher->published(), 2);
+}
+
+TEST(LcmPublisherTest, TrainWithMismatchedVectorsIsRefusedAndCounted) {
+  auto publisher = MakePublisher();
+  Inbox<brake_hil::brake_pipe_t> pipes;
+  publisher->lcm().subscribe("BRAKE_HIL_PIPE", &decltype(pipes)::OnMessage, &pipes);
+  TrainSnapshot t = MakeTrain(11, 10);
+  t.flow_kg_s.pop_back();  // 10 flows for 11 nodes: encoding would read past the vector
+  EXPECT_FALSE(publisher->PublishTrain(t));
+  EXPECT_EQ(publisher->publish_errors(), 2);  // neither pipe nor cars went out
+  t = MakeTrain(11, 10);
+  t.car_mode.push_back(0);
+  EXPECT_FALSE(publisher->PublishTrain(t));
+  EXPECT_EQ(publisher->publish_errors(), 4);
+  Drain(publisher->lcm());
+  EXPECT_TRUE(pipes.messages.empty());
+  EXPECT_EQ(publisher->published(), 0);
+}
+
+TEST(LcmPublisherTest, StatsRoundTripEveryFieldWithHistogram) {
+  auto publisher = MakePublisher();
+  Inbox<brake_hil::loop_stats_t> inbox;
+  publisher->lcm().subscribe("BRAKE_HIL_STATS", &decltype(inbox)::OnMessage, &inbox);
+
+  LoopStats s;
+  s.utime = 1'765'000'001'000'000;
+  s.ticks = 1'000'001;
+  s.wakeups = 999'990;
+  s.period_s = 1e-3;
+  s.budget_s = 0.8e-3;
+  s.overruns = 3;
+  s.catchup_ticks = 11;
+  s.resyncs = 1;
+  s.deadline_faults = 2;
+  s.cpu_p50_s = 6.5e-6;
+  s.cpu_p99_s = 9.1e-6;
+  s.cpu_max_s = 2.1e-4;
+  s.wall_p50_s = 6.9e-6;
+  s.wall_p99_s = 1.2e-5;
+  s.wall_max_s = 3.3e-4;
+  s.late_p50_s = 4.6e-5;
+  s.late_p99_s = 1.1e-4;
+  s.late_p999_s = 9.0e-4;
+  s.late_max_s = 2.7e-3;
+  s.cpu_hist_bin_s = 1e-6;
+  s.cpu_hist.resize(50);
+  for (int i = 0; i < 50; ++i) s.cpu_hist[i] = 1000 * i + 7;
+  s.can_frames = 101;
+  s.can_accepted = 90;
+  s.can_rejected_crc = 4;
+  s.can_rejected_counter = 3;
+  s.can_rejected_length = 2;
+  s.can_rejected_range = 1;
+  s.can_other_ids = 17;
+  s.can_error_frames = 5;
+  s.can_link_down_events = 6;
+  s.can_bus_off_events = 8;
+  s.can_link_state = 2;
+  s.stand_timeouts = 9;
+  s.penalties = 10;
+  s.ring_drops = 12;
+  s.lcm_publish_errors = 13;
+  s.can_tx_errors = 14;
+  ASSERT_TRUE(publisher->PublishStats(s));
+  Drain(publisher->lcm());
+
+  ASSERT_EQ(inbox.messages.size(), 1u);
+  const brake_hil::loop_stats_t& m = inbox.messages[0];
+  EXPECT_EQ(m.utime, s.utime);
+  EXPECT_EQ(m.ticks, s.ticks);
+  EXPECT_EQ(m.wakeups, s.wakeups);
+  EXPECT_EQ(m.period_s, s.period_s);
+  EXPECT_EQ(m.budget_s, s.budget_s);
+  EXPECT_EQ(m.overruns, s.overruns);
+  EXPECT_EQ(m.catchup_ticks, s.catchup_ticks);
+  EXPECT_EQ(m.resyncs, s.resyncs);
+  EXPECT_EQ(m.deadline_faults, s.deadline_faults);
+  EXPECT_EQ(m.cpu_p50_s, s.cpu_p50_s);
+  EXPECT_EQ(m.cpu_p99_s, s.cpu_p99_s);
+  EXPECT_EQ(m.cpu_max_s, s.cpu_max_s);
+  EXPECT_EQ(m.wall_p50_s, s.wall_p50_s);
+  EXPECT_EQ(m.wall_p99_s, s.wall_p99_s);
+  EXPECT_EQ(m.wall_max_s, s.wall_max_s);
+  EXPECT_EQ(m.late_p50_s, s.late_p50_s);
+  EXPECT_EQ(m.late_p99_s, s.late_p99_s);
+  EXPECT_EQ(m.late_p999_s, s.late_p999_s);
+  EXPECT_EQ(m.late_max_s, s.late_max_s);
+  EXPECT_EQ(m.cpu_hist_bin_s, s.cpu_hist_bin_s);
+  ASSERT_EQ(m.num_cpu_hist, 50);
+  EXPECT_EQ(m.cpu_hist, s.cpu_hist);
+  EXPECT_EQ(m.can_frames, s.can_frames);
+  EXPECT_EQ(m.can_accepted, s.can_accepted);
+  EXPECT_EQ(m.can_rejected_crc, s.can_rejected_crc);
+  EXPECT_EQ(m.can_rejected_counter, s.can_rejected_counter);
+  EXPECT_EQ(m.can_rejected_length, s.can_rejected_length);
+  EXPECT_EQ(m.can_rejected_range, s.can_rejected_range);
+  EXPECT_EQ(m.can_other_ids, s.can_other_ids);
+  EXPECT_EQ(m.can_error_frames, s.can_error_frames);
+  EXPECT_EQ(m.can_link_down_events, s.can_link_down_events);
+  EXPECT_EQ(m.can_bus_off_events, s.can_bus_off_events);
+  EXPECT_EQ(m.can_link_state, brake_hil::loop_stats_t::LINK_BUS_OFF);
+  EXPECT_EQ(m.stand_timeouts, s.stand_timeouts);
+  EXPECT_EQ(m.penalties, s.penalties);
+  EXPECT_EQ(m.ring_drops, s.ring_drops);
+  EXPECT_EQ(m.lcm_publish_errors, s.lcm_publish_errors);
+  EXPECT_EQ(m.can_tx_errors, s.can_tx_errors);
+}
+
+TEST(LcmPublisherTest, CommandRoundTripsEveryField) {
+  auto publisher = MakePublisher();
+  Inbox<brake_hil::stand_command_t> inbox;
+  publisher->lcm().subscribe("BRAKE_HIL_COMMAND", &decltype(inbox)::OnMessage, &inbox);
+  CommandEvent e;
+  e.utime = 1'765'000'002'000'500;
+  e.frame_utime = 1'765'000'002'000'100;
+  e.step = 2'000'001;
+  e.counter = 14;  // the largest valid E2E P01 counter
+  e.handle = 6;
+  e.service_fraction = 0.0;
+  e.independent_fraction = 1.0;
+  e.bail_off = true;
+  e.er_kpag = 612.375;
+  e.bp_head_kpag = 598.5;
+  ASSERT_TRUE(publisher->PublishCommand(e));
+  Drain(publisher->lcm());
+  ASSERT_EQ(inbox.messages.size(), 1u);
+  const brake_hil::stand_command_t& m = inbox.messages[0];
+  EXPECT_EQ(m.utime, e.utime);
+  EXPECT_EQ(m.frame_utime, e.frame_utime);
+  EXPECT_EQ(m.step, e.step);
+  EXPECT_EQ(m.counter, 14);
+  EXPECT_EQ(m.handle, brake_hil::valve_state_t::HANDLE_EMERGENCY);
+  EXPECT_EQ(m.service_fraction, 0.0);
+  EXPECT_EQ(m.independent_fraction, 1.0);
+  EXPECT_TRUE(m.bail_off);
+  EXPECT_EQ(m.er_kpag, 612.375);
+  EXPECT_EQ(m.bp_head_kpag, 598.5);
+}
+
+TEST(LcmPublisherTest, ChannelSuffixIsAppendedToEveryChannel) {
+  ChannelNames names;
+  names.suffix = "_ALT";
+  auto publisher = MakePublisher(names);
+  EXPECT_EQ(publisher->channels().valve, "BRAKE_HIL_VALVE_ALT");
+  EXPECT_EQ(publisher->channels().command, "BRAKE_HIL_COMMAND_ALT");
+  Inbox<brake_hil::cars_t> alt, plain;
+  publisher->lcm().subscribe("BRAKE_HIL_CARS_ALT", &decltype(alt)::OnMessage, &alt);
+  publisher->lcm().subscribe("BRAKE_HIL_CARS", &decltype(plain)::OnMessage, &plain);
+  ASSERT_TRUE(publisher->PublishTrain(MakeTrain(3, 2)));
+  Drain(publisher->lcm());
+  EXPECT_EQ(alt.messages.size(), 1u);
+  EXPECT_TRUE(plain.messages.empty());  // subscriptions are anchored: no prefix match
+}
+
+TEST(LcmPublisherTest, CreateRefusesBadChannelNamesAndBadUrls) {
+  std::string error;
+  ChannelNames names;
+  names.pipe = "BRAKE.*";  // a regex metacharacter would make subscriptions ambiguous
+  EXPECT_EQ(LcmPublisher::Create("memq://", names, &error), nullptr);
+  EXPECT_NE(error.find("BRAKE.*"), std::string::npos) << error;
+
+  error.clear();
+  EXPECT_EQ(LcmPublisher::Create("nosuchprovider://x", ChannelNames{}, &error), nullptr);
+  EXPECT_NE(error.find("nosuchprovider://x"), std::string::npos) << error;
+}
+
+TEST(LcmTypesTest, FingerprintsArePairwiseDistinct) {
+  // lcm-spy and our tools identify a message by its fingerprint alone, which ignores type
+  // names: two types with the same field layout would be indistinguishable.
+  const std::vector<std::int64_t> fingerprints = MessageFingerprints();
+  ASSERT_EQ(fingerprints.size(), 5u);
+  EXPECT_EQ(std::set<std::int64_t>(fingerprints.begin(), fingerprints.end()).size(), 5u);
+  EXPECT_EQ(fingerprints[0], brake_hil::valve_state_t::getHash());
+  EXPECT_EQ(fingerprints[4], brake_hil::stand_command_t::getHash());
+}
+
+TEST(LcmTypesTest, SummaryIdentifiesEachTypeFromItsBytes) {
+  brake_hil::stand_command_t command{};
+  command.utime = 5;
+  command.frame_utime = 2;
+  command.counter = 7;
+  std::vector<std::uint8_t> bytes(command.getEncodedSize());
+  ASSERT_EQ(command.encode(bytes.data(), 0, static_cast<int>(bytes.size())),
+            static_cast<int>(bytes.size()));
+  const MessageSummary s = SummarizeMessage(bytes.data(), bytes.size());
+  EXPECT_EQ(s.type, MessageType::kStandCommand);
+  EXPECT_TRUE(s.decoded);
+  EXPECT_EQ(s.frame_utime, 2);
+  EXPECT_EQ(s.counter, 7);
+
+  brake_hil::cars_t cars{};
+  cars.num_cars = 3;
+  cars.bp_kpag = cars.aux_kpag = cars.emergency_res_kpag = {1.0, 2.0, 3.0};
+  cars.bc_kpag = {10.0, 20.0, 30.0};
+  cars.mode = {3, 0, 3};
+  bytes.assign(cars.getEncodedSize(), 0);
+  ASSERT_GT(cars.encode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
+  const MessageSummary c = SummarizeMessage(bytes.data(), bytes.size());
+  EXPECT_EQ(c.type, MessageType::kCars);
+  EXPECT_TRUE(c.decoded);
+  EXPECT_EQ(c.count, 3);
+  EXPECT_EQ(c.bc_rear_kpag, 30.0);
+  EXPECT_EQ(c.cars_emergency, 2);
+
+  // Truncated payload: known fingerprint, not decodable.
+  const MessageSummary t = SummarizeMessage(bytes.data(), bytes.size() - 1);
+  EXPECT_EQ(t.type, MessageType::kCars);
+  EXPECT_FALSE(t.decoded);
+
+  // A negative array count (hostile or corrupt data) makes the generated decoder throw from
+  // vector::resize; the summary must report it as undecodable instead.
+  bytes[8 + 8 + 8 + 8 + 0] = 0xFF;  // num_cars' most significant byte -> negative
+  const MessageSummary n = SummarizeMessage(bytes.data(), bytes.size());
+  EXPECT_FALSE(n.decoded);
+
+  const std::uint8_t self_test[] = {'l', 'c', 'm', ' ', 's', 'e', 'l', 'f', ' ', 't'};
+  EXPECT_EQ(SummarizeMessage(self_test, sizeof self_test).type, MessageType::kUnknown);
+  EXPECT_EQ(SummarizeMessage(self_test, 4).type, MessageType::kUnknown);
+}
+
+}  // namespace
+}  // namespace brake_hil::drivers::lcm

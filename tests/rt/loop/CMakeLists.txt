@@ -1,0 +1,9 @@
+find_package(Threads REQUIRED)
+brake_hil_add_gtest(spsc_ring_test SOURCES spsc_ring_test.cc LIBS rt_loop Threads::Threads)
+brake_hil_add_gtest(loop_clock_test SOURCES clock_test.cc LIBS rt_loop)
+brake_hil_add_gtest(timing_stats_test SOURCES timing_stats_test.cc LIBS rt_loop)
+brake_hil_add_gtest(stand_supervisor_test SOURCES stand_supervisor_test.cc LIBS rt_loop)
+# The loop test loads the shipped train and runs the offline simulator as the reference: config
+# and rt_sim are linked here only, never into rt_loop.
+brake_hil_add_gtest(hil_loop_test SOURCES hil_loop_test.cc LIBS rt_loop rt_sim config
+                    test_utilities Threads::Threads)

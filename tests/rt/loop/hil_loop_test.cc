@@ -1,0 +1,633 @@
+// The real-time loop on the shipped freight-100 train, driven by a FakeClock and a replayed
+// stand: allocation-free ticks, the catch-up / resync schedule, equivalence with the offline
+// simulator, and the stand-silence penalty.
+
+#include "rt/loop/hil_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "config/loader/scenario.h"
+#include "drivers/can/brake_stand_codec.h"
+#include "drivers/can/replay_source.h"
+#include "models/common/units.h"
+#include "rt/sim/simulate.h"
+#include "tests/test_utilities/fixtures.h"
+#include "tests/test_utilities/malloc_counter.h"
+
+namespace brake_hil::rt {
+namespace {
+
+namespace can = drivers::can;
+using drivers::can::CanFrame;
+using drivers::can::ReplaySource;
+using models::HandlePosition;
+
+constexpr std::int64_t kMs = 1'000'000;
+constexpr std::int64_t kStartNs = 1'000'000 * kMs;            // monotonic time of loop start
+constexpr std::int64_t kWallEpochUs = 1'700'000'000'000'000;  // wall clock at monotonic 0
+
+using Handle = std::pair<std::uint8_t, double>;
+
+// Everything a loop needs, built before the loop runs (nothing is allocated afterwards).
+struct Rig {
+  explicit Rig(std::vector<CanFrame> frames, StandSupervisorConfig sup_cfg = {},
+               HilLoopOptions opt = {})
+      : system(test::Freight100().air_brake),
+        source(std::move(frames), kStartNs),
+        clock(kStartNs, kWallEpochUs),
+        supervisor(sup_cfg),
+        options(opt),
+        valve(64),
+        train(8, [this](drivers::TrainSnapshot& t) { HilLoop::InitTrainSnapshot(system, &t); }),
+        commands(64),
+        stats(4, [this](drivers::LoopStats& s) { HilLoop::InitLoopStats(options, &s); }),
+        loop(&system, &source, &clock, &supervisor, HilLoopRings{&valve, &train, &commands, &stats},
+             options) {
+    system.SetCharged();
+  }
+
+  models::AirBrakeSystem system;
+  ReplaySource source;
+  FakeClock clock;
+  StandSupervisor supervisor;
+  HilLoopOptions options;
+  SpscRing<drivers::ValveSnapshot> valve;
+  SpscRing<drivers::TrainSnapshot> train;
+  SpscRing<drivers::CommandEvent> commands;
+  SpscRing<drivers::LoopStats> stats;
+  HilLoop loop;
+};
+
+// STAND_COMMAND frames every 20 ms from `from_ms` to `to_ms` (inclusive) after the loop start,
+// shifted by `offset_ns`, with a running alive counter; `handle_at_ms(t)` gives the wire handle
+// and service fraction. rx_time_ns is relative to the start (ReplaySource's convention).
+template <typename F>
+std::vector<CanFrame> Frames(std::int64_t from_ms, std::int64_t to_ms, std::int64_t offset_ns,
+                             F handle_at_ms) {
+  std::vector<CanFrame> v;
+  std::uint8_t counter = 0;
+  for (std::int64_t t_ms = from_ms; t_ms <= to_ms; t_ms += 20) {
+    const Handle h = handle_at_ms(static_cast<double>(t_ms));
+    can::StandCommand c;
+    c.handle = h.first;
+    c.service_fraction = h.second;
+    c.counter = counter;
+    counter = static_cast<std::uint8_t>((counter + 1) & 0x0F);
+    CanFrame f;
+    can::EncodeCommand(c, can::kDefaultCommandId, &f);
+    f.rx_time_ns = t_ms * kMs + offset_ns;
+    v.push_back(f);
+  }
+  return v;
+}
+
+// (a) 10 000 ticks of freight-100 with valid frames every 20 ms, every ring published and
+// consumed: no heap allocation at all inside the loop.
+TEST(HilLoopTest, TenThousandTicksAllocateNothing) {
+  Rig rig(Frames(0, 9980, 0, [](double t_ms) -> Handle {
+    if (t_ms < 2000) return {can::kHandleRelease, 0.0};
+    if (t_ms < 4000) return {can::kHandleServiceZone, 0.5};
+    if (t_ms < 7000) return {can::kHandleFullService, 0.0};
+    return {can::kHandleRelease, 0.0};
+  }));
+  rig.loop.Start();
+  std::int64_t n_valve = 0, n_train = 0, n_cmd = 0, n_stats = 0;
+  double min_er_kpag = 1e9, max_bc_kpag = 0.0;
+  std::int64_t allocations = -1;
+  bool all_ok = true;
+  {
+    test::MallocCounter counter;
+    for (int i = 0; i < 10000; ++i) {
+      all_ok = rig.loop.RunOnce() && all_ok;
+      while (const drivers::ValveSnapshot* v = rig.valve.TryFront()) {
+        min_er_kpag = std::min(min_er_kpag, v->er_kpag);
+        ++n_valve;
+        rig.valve.Pop();
+      }
+      while (const drivers::TrainSnapshot* t = rig.train.TryFront()) {
+        max_bc_kpag = std::max(max_bc_kpag, t->car_bc_kpag.front());
+        ++n_train;
+        rig.train.Pop();
+      }
+      while (rig.commands.TryFront() != nullptr) {
+        ++n_cmd;
+        rig.commands.Pop();
+      }
+      while (rig.stats.TryFront() != nullptr) {
+        ++n_stats;
+        rig.stats.Pop();
+      }
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+  EXPECT_TRUE(all_ok);
+  EXPECT_EQ(rig.loop.error(), LoopError::kNone);
+  EXPECT_EQ(rig.loop.ticks(), 10000);
+  EXPECT_EQ(rig.system.step_count(), 10000);
+  // 500 frames (0, 20, ..., 9980 ms); the first only sets the alive-counter reference.
+  EXPECT_EQ(rig.supervisor.counters().frames, 500);
+  EXPECT_EQ(rig.supervisor.counters().accepted, 499);
+  EXPECT_EQ(rig.supervisor.counters().rejected_skipped, 1);
+  EXPECT_FALSE(rig.supervisor.stand_timeout());
+  EXPECT_EQ(n_valve, 10000);
+  EXPECT_EQ(n_train, 10000 / 20);
+  EXPECT_EQ(n_cmd, 499);
+  EXPECT_EQ(n_stats, 10);
+  EXPECT_EQ(rig.valve.drops() + rig.train.drops() + rig.commands.drops() + rig.stats.drops(), 0u);
+  // The work was real: the ER went at least to the half-service-zone target (90 - 7 - 0.5 * 19
+  // = 73.5 psig, +1 psi for the regulating valve's throttling near its target) and the first
+  // car's cylinder applied.
+  EXPECT_LT(min_er_kpag, models::PsiToPa(73.5 + 1.0) * 1e-3);
+  EXPECT_GT(max_bc_kpag, models::PsiToPa(10.0) * 1e-3);
+}
+
+// (b) Catch-up and resync on a FakeClock.
+TEST(HilLoopTest, LateByWholePeriodsCatchesUpAndBeyondTheBoundResyncs) {
+  Rig rig({});
+  HilLoop& loop = rig.loop;
+  const std::int64_t p = rig.options.period_ns;
+  loop.Start();
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(loop.RunOnce());
+  EXPECT_EQ(loop.ticks(), 5);
+  EXPECT_EQ(loop.catchup_ticks(), 0);
+  EXPECT_EQ(loop.last_lateness_ns(), 0);
+  // Model time locked to the schedule: the next tick is due at start + ticks * period.
+  EXPECT_EQ(loop.next_tick_ns(), loop.start_ns() + loop.ticks() * p);
+
+  // Makes the next wakeup `late_ns` late.
+  const auto make_late = [&](std::int64_t late_ns) {
+    rig.clock.AdvanceNs(loop.next_tick_ns() - rig.clock.NowNs() + late_ns);
+  };
+  // Late by 3 periods: the on-time tick plus 3 catch-up ticks, back to back.
+  make_late(3 * p);
+  ASSERT_TRUE(loop.RunOnce());
+  EXPECT_EQ(loop.last_lateness_ns(), 3 * p);
+  EXPECT_EQ(loop.ticks(), 9);
+  EXPECT_EQ(loop.catchup_ticks(), 3);
+  EXPECT_EQ(loop.resyncs(), 0);
+  EXPECT_EQ(loop.next_tick_ns(), loop.start_ns() + loop.ticks() * p);
+  EXPECT_EQ(rig.system.step_count() * p, loop.next_tick_ns() - loop.start_ns());
+  EXPECT_DOUBLE_EQ(rig.system.time_s(), 9e-3);
+
+  // 2.5 periods late: ticks due at +0, +1, +2 periods -> 2 catch-up ticks.
+  make_late(p / 2 * 5);
+  ASSERT_TRUE(loop.RunOnce());
+  EXPECT_EQ(loop.last_lateness_ns(), p / 2 * 5);
+  EXPECT_EQ(loop.ticks(), 12);
+  EXPECT_EQ(loop.catchup_ticks(), 5);
+  EXPECT_EQ(loop.next_tick_ns(), loop.start_ns() + loop.ticks() * p);
+
+  // At the bound: late by max_catchup = 10 periods -> 10 catch-up ticks, no resync.
+  make_late(10 * p);
+  ASSERT_TRUE(loop.RunOnce());
+  EXPECT_EQ(loop.ticks(), 23);
+  EXPECT_EQ(loop.catchup_ticks(), 15);
+  EXPECT_EQ(loop.resyncs(), 0);
+  EXPECT_EQ(loop.deadline_faults(), 0);
+
+  // Late by 50 periods: 51 due, 11 run (1 + max_catchup), 40 skipped: resync + deadline fault.
+  make_late(50 * p);
+  const std::int64_t now = rig.clock.NowNs();
+  ASSERT_TRUE(loop.RunOnce());
+  EXPECT_EQ(loop.ticks(), 34);
+  EXPECT_EQ(loop.catchup_ticks(), 25);
+  EXPECT_EQ(loop.resyncs(), 1);
+  EXPECT_EQ(loop.deadline_faults(), 1);
+  EXPECT_EQ(loop.skipped_ticks(), 40);
+  EXPECT_EQ(loop.model_lag_ns(), 40 * p);
+  // The schedule moved to the first grid time after now; model time lags by the skipped steps
+  // and is still exactly k dt.
+  EXPECT_EQ(loop.next_tick_ns(), now + p);
+  EXPECT_EQ(loop.next_tick_ns() - loop.start_ns(), (loop.ticks() + loop.skipped_ticks()) * p);
+  EXPECT_EQ(rig.system.step_count(), 34);
+  EXPECT_DOUBLE_EQ(rig.system.time_s(), 34e-3);
+  // Back on time afterwards: one tick per wakeup, no new faults.
+  ASSERT_TRUE(loop.RunOnce());
+  EXPECT_EQ(loop.ticks(), 35);
+  EXPECT_EQ(loop.last_lateness_ns(), 0);
+  EXPECT_EQ(loop.resyncs(), 1);
+  // The valve snapshots flag the deadline fault for one second of model time after it.
+  bool flagged_after_fault = false;
+  while (const drivers::ValveSnapshot* v = rig.valve.TryFront()) {
+    if (v->step > 34) flagged_after_fault = v->deadline_fault;
+    if (v->step <= 23) {
+      EXPECT_FALSE(v->deadline_fault) << v->step;
+    }
+    rig.valve.Pop();
+  }
+  EXPECT_TRUE(flagged_after_fault);
+  for (int i = 0; i < 1100; ++i) {
+    ASSERT_TRUE(loop.RunOnce());
+    while (rig.valve.TryFront() != nullptr) rig.valve.Pop();
+  }
+  rig.loop.RunOnce();
+  ASSERT_NE(rig.valve.TryFront(), nullptr);
+  EXPECT_FALSE(rig.valve.TryFront()->deadline_fault);
+  EXPECT_EQ(loop.timing().wakeups(), 5 + 1 + 1 + 1 + 1 + 1 + 1101);
+  EXPECT_EQ(loop.timing().lateness().max(), 50 * p);
+}
+
+TEST(HilLoopTest, ScriptedComputeCostCountsOverrunsAndTicksThatOutrunThePeriodResync) {
+  Rig rig({});
+  // 600 us of CPU per tick, no wall time: every tick is an overrun of the 500 us budget.
+  rig.clock.ScriptThreadCpu({0, 600'000}, /*advance_now=*/false);
+  rig.loop.Start();
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(rig.loop.RunOnce());
+  EXPECT_EQ(rig.loop.overruns(), 10);
+  EXPECT_EQ(rig.loop.timing().cpu().max(), 600'000);
+  EXPECT_EQ(rig.loop.timing().wall().max(), 0);
+  EXPECT_EQ(rig.loop.catchup_ticks(), 0);
+  // 2.5 ms of CPU and wall time per tick: each wakeup is later than the last, until the
+  // catch-up bound is exceeded and the loop resyncs instead of falling further behind.
+  rig.clock.ScriptThreadCpu({0, 2'500'000}, /*advance_now=*/true);
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(rig.loop.RunOnce());
+  EXPECT_EQ(rig.loop.timing().wall().max(), 2'500'000);
+  EXPECT_GT(rig.loop.catchup_ticks(), 0);
+  EXPECT_GT(rig.loop.resyncs(), 0);
+  EXPECT_EQ(rig.loop.resyncs(), rig.loop.deadline_faults());
+  EXPECT_EQ(rig.loop.next_tick_ns() - rig.loop.start_ns(),
+            (rig.loop.ticks() + rig.loop.skipped_ticks()) * rig.options.period_ns);
+}
+
+// Reads the er_kpag column (3rd) of RunScenario's CSV.
+std::vector<double> ErColumn(const std::string& csv) {
+  std::istringstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<double> er;
+  while (std::getline(in, line)) {
+    const std::size_t a = line.find(',');
+    const std::size_t b = line.find(',', a + 1);
+    const std::size_t c = line.find(',', b + 1);
+    er.push_back(std::stod(line.substr(b + 1, c - b - 1)));
+  }
+  return er;
+}
+
+// Runs freight-100 in the loop for `duration_ms` with a full-service command from 1 s (frames
+// every 20 ms, shifted by offset_ns) and returns the ER after every step (index = step).
+std::vector<double> LoopErWithFullServiceAt1s(std::int64_t offset_ns, std::int64_t duration_ms) {
+  Rig rig(Frames(0, duration_ms, offset_ns, [](double t_ms) -> Handle {
+    return t_ms < 1000 ? Handle{can::kHandleRelease, 0.0} : Handle{can::kHandleFullService, 0.0};
+  }));
+  std::vector<double> er(static_cast<std::size_t>(duration_ms) + 1,
+                         std::numeric_limits<double>::quiet_NaN());
+  er[0] = models::PaAbsToKpag(rig.system.er_pa());
+  rig.loop.Start();
+  for (std::int64_t i = 0; i < duration_ms; ++i) {
+    EXPECT_TRUE(rig.loop.RunOnce());
+    while (const drivers::ValveSnapshot* v = rig.valve.TryFront()) {
+      er[static_cast<std::size_t>(v->step)] = v->er_kpag;
+      rig.valve.Pop();
+    }
+    while (rig.train.TryFront() != nullptr) rig.train.Pop();
+    while (rig.commands.TryFront() != nullptr) rig.commands.Pop();
+    while (rig.stats.TryFront() != nullptr) rig.stats.Pop();
+  }
+  EXPECT_FALSE(rig.supervisor.penalty_active());
+  return er;
+}
+
+// (c) A full service commanded through CAN frames gives the ER of the offline simulator
+// (RunScenario with config::HandleAt) on the same scenario.
+TEST(HilLoopTest, FullServiceThroughFramesMatchesTheOfflineSimulator) {
+  constexpr std::int64_t kDurationMs = 12000;
+  config::Scenario sc;
+  sc.name = "full-service-at-1s";
+  sc.duration_s = static_cast<double>(kDurationMs) * 1e-3;
+  config::ScenarioEvent ev;
+  ev.t_s = 1.0;
+  ev.handle = models::HandleCommand{HandlePosition::kFullService, 0.0};
+  sc.events.push_back(ev);
+  models::AirBrakeSystem ref(test::Freight100().air_brake);
+  std::ostringstream csv;
+  SimulateOptions so;
+  so.every_s = 0.05;  // a row every 50 steps
+  const SimulateSummary sum = RunScenario(&ref, sc, so, &csv);
+  ASSERT_FALSE(sum.model_failed);
+  const std::vector<double> ref_er = ErColumn(csv.str());
+  ASSERT_EQ(ref_er.size(), static_cast<std::size_t>(kDurationMs / 50 + 1));
+  // The CSV carries 3 decimals (1 Pa): half a unit of rounding.
+  constexpr double kCsvRoundingKpa = 0.0005 + 1e-9;
+
+  // Frames on the tick grid: the full-service frame at exactly 1 s is read by tick 1000, the
+  // step that HandleAt(1.0 + dt/2) starts in the simulator. Same inputs, same deterministic
+  // steps: the loop's ER, printed as the CSV prints it, is the CSV's text exactly.
+  const std::vector<double> aligned = LoopErWithFullServiceAt1s(0, kDurationMs);
+  double worst_aligned = 0.0;
+  int text_mismatches = 0;
+  for (std::size_t row = 1; row < ref_er.size(); ++row) {
+    worst_aligned = std::max(worst_aligned, std::fabs(aligned[row * 50] - ref_er[row]));
+    char buf[32];
+    const auto r =
+        std::to_chars(buf, buf + sizeof(buf), aligned[row * 50], std::chars_format::fixed, 3);
+    text_mismatches += std::stod(std::string(buf, r.ptr)) != ref_er[row];
+  }
+  EXPECT_EQ(text_mismatches, 0);
+  EXPECT_LE(worst_aligned, kCsvRoundingKpa);
+
+  // Frames half a period after the tick grid (as real frames arrive between ticks): the
+  // command is read one tick later, so the loop's ER trails the simulator's by one step.
+  // Tolerance: the largest change of the ER in one step (the one-tick offset) + CSV rounding.
+  const std::vector<double> late = LoopErWithFullServiceAt1s(kMs / 2, kDurationMs);
+  double max_step_change = 0.0;
+  for (std::size_t k = 1; k < late.size(); ++k)
+    max_step_change = std::max(max_step_change, std::fabs(late[k] - late[k - 1]));
+  double worst_late = 0.0;
+  for (std::size_t row = 1; row < ref_er.size(); ++row)
+    worst_late = std::max(worst_late, std::fabs(late[row * 50] - ref_er[row]));
+  EXPECT_LE(worst_late, max_step_change + kCsvRoundingKpa);
+  EXPECT_GT(worst_late, 0.0);  // the offset is really there
+  // One step later exactly: late[k + 1] reproduces aligned[k] (the train was steady before).
+  double worst_shifted = 0.0;
+  for (std::size_t k = 0; k + 1 < late.size(); ++k)
+    worst_shifted = std::max(worst_shifted, std::fabs(late[k + 1] - aligned[k]));
+  EXPECT_LE(worst_shifted, 1e-6);
+  // Physically: the ER fell from 90 psig toward the 64 psig full-service setting.
+  EXPECT_NEAR(models::PaToPsi(ref_er.front() * 1e3), 90.0, 0.01);
+  EXPECT_NEAR(models::PaToPsi(aligned.back() * 1e3), 64.0, 1.0);
+  std::printf(
+      "ER: aligned worst %.6f kPa, one-tick-late worst %.6f kPa (max step change %.6f"
+      " kPa), shifted worst %.3g kPa, ER at %lld ms %.3f psig\n",
+      worst_aligned, worst_late, max_step_change, worst_shifted,
+      static_cast<long long>(kDurationMs), models::PaToPsi(aligned.back() * 1e3));
+}
+
+// Runs until `ticks` and returns the step of the first valve snapshot with the penalty.
+struct PenaltyRun {
+  std::int64_t first_penalty_step{-1};
+  std::uint8_t handle_at_penalty{0};
+  bool timeout_at_penalty{false};
+  double er_end_kpag{0.0};
+};
+PenaltyRun RunUntilPenalty(Rig* rig, int ticks) {
+  PenaltyRun r;
+  rig->loop.Start();
+  for (int i = 0; i < ticks; ++i) {
+    EXPECT_TRUE(rig->loop.RunOnce());
+    while (const drivers::ValveSnapshot* v = rig->valve.TryFront()) {
+      if (r.first_penalty_step < 0 && v->penalty_active) {
+        r.first_penalty_step = v->step;
+        r.handle_at_penalty = v->handle;
+        r.timeout_at_penalty = v->stand_timeout;
+      }
+      r.er_end_kpag = v->er_kpag;
+      rig->valve.Pop();
+    }
+    while (rig->train.TryFront() != nullptr) rig->train.Pop();
+    while (rig->commands.TryFront() != nullptr) rig->commands.Pop();
+    while (rig->stats.TryFront() != nullptr) rig->stats.Pop();
+  }
+  return r;
+}
+
+// (d) 500 ms after the last valid frame the penalty applies, within one tick.
+TEST(HilLoopTest, PenaltyAppliesAfter500MsOfSilenceWithinOneTick) {
+  // Frames arrive 0.3 ms after the tick grid, the last one at 1000.3 ms, then silence.
+  const std::int64_t offset = 300'000;
+  Rig rig(Frames(0, 1000, offset, [](double) { return Handle{can::kHandleRelease, 0.0}; }));
+  const PenaltyRun r = RunUntilPenalty(&rig, 3000);
+  ASSERT_GE(r.first_penalty_step, 1);
+  // Snapshot step k + 1 comes from the tick due at start + k periods.
+  const std::int64_t penalty_tick_ns = kStartNs + (r.first_penalty_step - 1) * kMs;
+  const std::int64_t last_frame_ns = kStartNs + 1000 * kMs + offset;
+  const std::int64_t silence = penalty_tick_ns - last_frame_ns;
+  EXPECT_GE(silence, 500 * kMs);
+  EXPECT_LT(silence, 500 * kMs + kMs);  // within one tick
+  EXPECT_EQ(r.handle_at_penalty, static_cast<std::uint8_t>(HandlePosition::kFullService));
+  EXPECT_TRUE(r.timeout_at_penalty);
+  // The full service is real: 1.5 s later the ER is well below 90 psig.
+  EXPECT_LT(models::PaToPsi(r.er_end_kpag * 1e3), 85.0);
+  EXPECT_EQ(rig.supervisor.counters().penalties, 1);
+}
+
+TEST(HilLoopTest, WithNoStandAtAllThePenaltyAppliesHalfASecondAfterStart) {
+  StandSupervisorConfig cfg;
+  cfg.penalty = PenaltyHandle::kEmergency;
+  Rig rig({}, cfg);
+  const PenaltyRun r = RunUntilPenalty(&rig, 1000);
+  // Tick k due at start + k ms; the first with 500 ms of silence since start is k = 500.
+  EXPECT_EQ(r.first_penalty_step - 1, 500);
+  EXPECT_EQ(r.handle_at_penalty, static_cast<std::uint8_t>(HandlePosition::kEmergency));
+}
+
+TEST(HilLoopTest, CommandEventsCarryTheFrameTimeAndTheStepThatAppliedThem) {
+  Rig rig(Frames(0, 100, 0, [](double t_ms) -> Handle {
+    return t_ms < 60 ? Handle{can::kHandleRelease, 0.0} : Handle{can::kHandleServiceZone, 0.25};
+  }));
+  rig.loop.Start();
+  std::vector<drivers::CommandEvent> events;
+  std::vector<drivers::ValveSnapshot> valves;
+  for (int i = 0; i < 110; ++i) {
+    ASSERT_TRUE(rig.loop.RunOnce());
+    while (const drivers::CommandEvent* e = rig.commands.TryFront()) {
+      events.push_back(*e);
+      rig.commands.Pop();
+    }
+    while (const drivers::ValveSnapshot* v = rig.valve.TryFront()) {
+      valves.push_back(*v);
+      rig.valve.Pop();
+    }
+  }
+  ASSERT_EQ(events.size(), 5u);  // frames at 20..100 ms (0 ms only set the counter)
+  for (std::size_t i = 0; i < events.size(); ++i) {
+    const drivers::CommandEvent& e = events[i];
+    const std::int64_t t_ms = 20 * static_cast<std::int64_t>(i + 1);
+    EXPECT_EQ(e.step, t_ms);  // read by the tick due at t, which runs step k = t / dt
+    // ReplaySource stamps a frame with its due time on the loop's clock.
+    EXPECT_EQ(e.frame_utime, (kStartNs + t_ms * kMs) / 1000);
+    EXPECT_EQ(e.utime, kWallEpochUs + (kStartNs + t_ms * kMs) / 1000);
+    EXPECT_EQ(e.counter, static_cast<std::uint8_t>(i + 1));
+    EXPECT_EQ(e.handle, t_ms < 60 ? can::kHandleRelease : can::kHandleServiceZone);
+    // State after the step that applied it = the valve snapshot of step k + 1.
+    EXPECT_EQ(e.er_kpag, valves[static_cast<std::size_t>(e.step)].er_kpag);
+    EXPECT_EQ(e.bp_head_kpag, valves[static_cast<std::size_t>(e.step)].bp_head_kpag);
+  }
+  EXPECT_EQ(valves.back().handle, static_cast<std::uint8_t>(HandlePosition::kServiceZone));
+  EXPECT_DOUBLE_EQ(valves.back().service_fraction, 0.25);
+  EXPECT_EQ(valves.back().stand_handle, can::kHandleServiceZone);
+  EXPECT_NEAR(valves.back().mr_kpag, models::PsiToPa(140.0) * 1e-3, 1e-9);
+}
+
+TEST(HilLoopTest, TrainSnapshotAndStatsAreFilled) {
+  Rig rig(Frames(0, 1000, 0, [](double) { return Handle{can::kHandleRelease, 0.0}; }));
+  rig.loop.Start();
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_TRUE(rig.loop.RunOnce());
+    while (rig.valve.TryFront() != nullptr) rig.valve.Pop();
+    while (rig.commands.TryFront() != nullptr) rig.commands.Pop();
+    if (i < 999) {
+      while (rig.train.TryFront() != nullptr) rig.train.Pop();
+    }
+  }
+  const drivers::TrainSnapshot* t = rig.train.TryFront();
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(t->step, 1000);
+  const int n = rig.system.num_nodes();
+  EXPECT_EQ(t->node_x_m.front(), 0.0);
+  EXPECT_DOUBLE_EQ(t->node_x_m.back(), rig.system.pipe().length_m());
+  // A charged, released train: every node near 90 psig, every cylinder empty, no flow.
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(t->bp_kpag[i], models::PsiToPa(90.0) * 1e-3, 0.5) << i;
+    EXPECT_NEAR(t->flow_kg_s[i], 0.0, 1e-4) << i;
+  }
+  for (int c = 0; c < rig.system.num_cars(); ++c) {
+    EXPECT_NEAR(t->car_bc_kpag[c], 0.0, 1e-6);
+    EXPECT_EQ(t->car_mode[c], static_cast<std::uint8_t>(models::CcuMode::kRelease));
+  }
+  const drivers::LoopStats* s = rig.stats.TryFront();
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->ticks, 1000);
+  EXPECT_EQ(s->wakeups, 1000);
+  EXPECT_DOUBLE_EQ(s->period_s, 1e-3);
+  EXPECT_DOUBLE_EQ(s->budget_s, 5e-4);
+  EXPECT_EQ(s->can_frames, 50);  // frames at 0..980 ms were read by tick 999
+  EXPECT_EQ(s->can_accepted, 49);
+  EXPECT_EQ(s->can_rejected_counter, 1);
+  EXPECT_EQ(s->stand_timeouts, 0);
+  EXPECT_EQ(s->cpu_hist.size(), static_cast<std::size_t>(rig.options.timing.compute_bins));
+  std::int64_t hist_total = 0;
+  for (std::int64_t b : s->cpu_hist) hist_total += b;
+  EXPECT_EQ(hist_total, 1000);  // the tick that pushes the stats is already recorded
+}
+
+// The flow along the pipe is rho u A = q A / (R T): during a service reduction air flows from
+// the train toward the head (negative at the head, where the valve exhausts).
+TEST(HilLoopTest, FlowAlongThePipeFollowsQ) {
+  Rig rig(Frames(0, 3000, 0, [](double t_ms) -> Handle {
+    return t_ms < 100 ? Handle{can::kHandleRelease, 0.0} : Handle{can::kHandleFullService, 0.0};
+  }));
+  rig.loop.Start();
+  for (int i = 0; i < 2000; ++i) {
+    ASSERT_TRUE(rig.loop.RunOnce());
+    while (rig.valve.TryFront() != nullptr) rig.valve.Pop();
+    while (rig.train.SizeApprox() > 1) rig.train.Pop();  // keep the newest only
+  }
+  const drivers::TrainSnapshot* last = rig.train.TryFront();
+  ASSERT_NE(last, nullptr);
+  // The newest snapshot is at step 2000 = the current state.
+  ASSERT_EQ(last->step, rig.system.step_count());
+  const double area = rig.system.pipe().area_m2(), rt = rig.system.pipe().rt();
+  const double* q = rig.system.q();
+  for (int i = 0; i < rig.system.num_nodes(); ++i)
+    EXPECT_DOUBLE_EQ(last->flow_kg_s[i], q[i] * area / rt) << i;
+  EXPECT_LT(last->flow_kg_s[1], 0.0);
+}
+
+TEST(HilLoopTest, ConstructionChecks) {
+  const auto& cfg = test::Freight100();
+  models::AirBrakeSystem sys(cfg.air_brake);
+  ReplaySource src({});
+  FakeClock clock;
+  StandSupervisor sup({});
+  HilLoopOptions opt;
+  EXPECT_NO_THROW(HilLoop(&sys, &src, &clock, &sup, {}, opt));
+  opt.period_ns = 2'000'000;  // model step is 1 ms
+  EXPECT_THROW(HilLoop(&sys, &src, &clock, &sup, {}, opt), std::invalid_argument);
+  opt.period_ns = 1'000'001;
+  EXPECT_THROW(HilLoop(&sys, &src, &clock, &sup, {}, opt), std::invalid_argument);
+  opt = {};
+  EXPECT_THROW(HilLoop(nullptr, &src, &clock, &sup, {}, opt), std::invalid_argument);
+  EXPECT_THROW(HilLoop(&sys, nullptr, &clock, &sup, {}, opt), std::invalid_argument);
+  SpscRing<drivers::TrainSnapshot> unsized(2);
+  HilLoopRings rings;
+  rings.train = &unsized;
+  EXPECT_THROW(HilLoop(&sys, &src, &clock, &sup, rings, opt), std::invalid_argument);
+  SpscRing<drivers::LoopStats> unsized_stats(2);
+  rings = {};
+  rings.stats = &unsized_stats;
+  EXPECT_THROW(HilLoop(&sys, &src, &clock, &sup, rings, opt), std::invalid_argument);
+  opt.train_every = 0;
+  EXPECT_THROW(HilLoop(&sys, &src, &clock, &sup, {}, opt), std::invalid_argument);
+}
+
+TEST(HilLoopTest, NonFiniteModelStateStopsTheLoopWithAnError) {
+  Rig rig({});
+  rig.system.mutable_state()[3] = std::numeric_limits<double>::quiet_NaN();
+  std::atomic<bool> stop{false};
+  rig.loop.Run(stop);  // returns by itself
+  EXPECT_EQ(rig.loop.error(), LoopError::kNonFinite);
+  EXPECT_EQ(rig.loop.error_step(), 0);
+  EXPECT_FALSE(rig.loop.RunOnce());
+  EXPECT_EQ(rig.valve.TryFront(), nullptr);  // nothing published from the failed step
+  EXPECT_STRNE(LoopErrorName(rig.loop.error()), "none");
+}
+
+// The real clocks, in a thread, for 300 ms with nobody consuming the rings. Whatever the load on
+// the machine, the schedule stays on the absolute grid (ticks run + ticks skipped = elapsed
+// periods) and a full ring drops instead of blocking the loop.
+TEST(HilLoopTest, RealClockKeepsTheGridAndFullRingsDrop) {
+  std::atomic<bool> stop{false};
+  models::AirBrakeSystem system(test::Freight100().air_brake);
+  system.SetCharged();
+  ReplaySource source({});
+  MonotonicClock clock(&stop);
+  StandSupervisor supervisor({});
+  HilLoopOptions options;
+  SpscRing<drivers::ValveSnapshot> valve(64);
+  SpscRing<drivers::LoopStats> stats(
+      1, [&](drivers::LoopStats& s) { HilLoop::InitLoopStats(options, &s); });
+  HilLoop loop(&system, &source, &clock, &supervisor,
+               HilLoopRings{&valve, nullptr, nullptr, &stats}, options);
+  loop.Start();
+  std::thread rt([&] { loop.Run(stop); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  stop.store(true, std::memory_order_release);
+  rt.join();
+  const std::int64_t elapsed = clock.NowNs() - loop.start_ns();
+  const std::int64_t p = options.period_ns;
+  EXPECT_EQ(loop.error(), LoopError::kNone);
+  EXPECT_EQ(loop.next_tick_ns() - loop.start_ns(), (loop.ticks() + loop.skipped_ticks()) * p);
+  // The next tick is the first grid time after the last wakeup, which came before `elapsed`.
+  EXPECT_LE(loop.next_tick_ns() - loop.start_ns(), elapsed + p);
+  // And the loop kept up with time (even a resync moves the schedule to now): only a loop thread
+  // starved of the CPU for 200 of the 300 ms could cover fewer than 100 periods.
+  EXPECT_GE(loop.ticks() + loop.skipped_ticks(), 100);
+  EXPECT_EQ(valve.drops(), static_cast<std::uint64_t>(loop.ticks() - 64));
+  const TimingStats& t = loop.timing();
+  std::printf(
+      "real clock, %lld ms: %lld ticks, %lld wakeups, %lld catch-up, %lld resyncs, "
+      "cpu p50 %lld us p99 %lld us max %lld us, wall p50 %lld us p99 %lld us max %lld us,"
+      " late p50 %lld us p99 %lld us p99.9 %lld us max %lld us, overruns %lld\n",
+      static_cast<long long>(elapsed / 1'000'000), static_cast<long long>(loop.ticks()),
+      static_cast<long long>(loop.wakeups()), static_cast<long long>(loop.catchup_ticks()),
+      static_cast<long long>(loop.resyncs()),
+      static_cast<long long>(t.cpu().Percentile(0.5) / 1000),
+      static_cast<long long>(t.cpu().Percentile(0.99) / 1000),
+      static_cast<long long>(t.cpu().max() / 1000),
+      static_cast<long long>(t.wall().Percentile(0.5) / 1000),
+      static_cast<long long>(t.wall().Percentile(0.99) / 1000),
+      static_cast<long long>(t.wall().max() / 1000),
+      static_cast<long long>(t.lateness().Percentile(0.5) / 1000),
+      static_cast<long long>(t.lateness().Percentile(0.99) / 1000),
+      static_cast<long long>(t.lateness().Percentile(0.999) / 1000),
+      static_cast<long long>(t.lateness().max() / 1000), static_cast<long long>(loop.overruns()));
+}
+
+TEST(HilLoopTest, RunReturnsAtOnceWhenStopIsSet) {
+  // A stop flag already set: Run returns without running a tick.
+  Rig rig({});
+  std::atomic<bool> stop{true};
+  rig.loop.Run(stop);
+  EXPECT_EQ(rig.loop.ticks(), 0);
+  EXPECT_TRUE(rig.loop.started());
+}
+
+}  // namespace
+}  // namespace brake_hil::rt
