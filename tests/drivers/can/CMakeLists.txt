@@ -15,12 +15,17 @@ brake_hil_add_gtest(drivers_can_socketcan_test SOURCES socketcan_test.cc
                     LIBS drivers_can test_utilities LABELS drivers can)
 set_tests_properties(drivers_can_socketcan_test PROPERTIES
   ENVIRONMENT "BRAKE_HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR};GTEST_FILTER=SocketCanOpen.*")
-add_test(NAME drivers_can_vcan_test COMMAND drivers_can_socketcan_test --gtest_filter=Vcan.*)
+# The vcan part runs through tools/vcan-sandbox (a private netns where the kernel has vcan,
+# User-Mode Linux otherwise), where vcan0 must exist: BRAKE_HIL_REQUIRE_VCAN=1 turns the
+# test's skip-without-vcan0 into a failure.
+add_test(NAME drivers_can_vcan_test
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox -- env BRAKE_HIL_REQUIRE_VCAN=1
+          $<TARGET_FILE:drivers_can_socketcan_test> --gtest_filter=Vcan.*)
 set_tests_properties(drivers_can_vcan_test PROPERTIES
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
   ENVIRONMENT "BRAKE_HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   LABELS "drivers;can;vcan"
-  RUN_SERIAL TRUE)
+  TIMEOUT 300)
 
 # tools/candecode on golden inputs whose decoding is worked out by hand (candecode/*.expected).
 if(TARGET candecode)
