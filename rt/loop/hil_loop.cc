@@ -108,6 +108,8 @@ bool HilLoop::RunOnce() noexcept {
     skipped_ticks_ += due - bound;
     last_fault_tick_ = ticks_;
   }
+  if (options_.max_ticks > 0) run = std::min(run, options_.max_ticks - ticks_);
+  if (run <= 0) return true;
   stats_.AddCatchupTicks(run - 1);
   // The next grid time after now (after a resync the skipped steps are never run).
   next_tick_ns_ = due_ns + due * period;

@@ -22,6 +22,8 @@ struct HilLoopOptions {
   /// Most catch-up ticks run back to back after the on-time tick of one wakeup (so a wakeup
   /// runs at most 1 + max_catchup ticks).
   int max_catchup{10};
+  /// Stop after this many ticks (RunOnce never runs past it, catch-up included); <= 0 = never.
+  std::int64_t max_ticks{0};
   int train_every{20};  ///< TrainSnapshot every this many ticks (20 -> 50 Hz at 1 ms)
   TimingStatsOptions timing{};
 };
@@ -107,6 +109,8 @@ class HilLoop {
 
   // --- State and counters ---------------------------------------------------------------------
   bool started() const noexcept { return started_; }
+  /// options().max_ticks reached.
+  bool done() const noexcept { return options_.max_ticks > 0 && ticks_ >= options_.max_ticks; }
   LoopError error() const noexcept { return error_; }
   std::int64_t error_step() const noexcept { return error_step_; }  ///< step k that failed
   std::int64_t start_ns() const noexcept { return start_ns_; }

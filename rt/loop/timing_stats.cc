@@ -84,7 +84,11 @@ TimingStats::TimingStats(std::int64_t period_ns, std::int64_t budget_ns,
 void TimingStats::AddTick(std::int64_t cpu_ns, std::int64_t wall_ns) noexcept {
   cpu_.Add(cpu_ns);
   wall_.Add(wall_ns);
-  if (cpu_ns > budget_ns_) ++overruns_;
+  // A compute overrun needs both clocks over the budget: a tick cannot use more CPU than the
+  // wall time it spans, so cpu > wall is the thread-CPU clock's granularity (User-Mode Linux
+  // accounts thread CPU time in 10 ms jiffies), and wall > cpu alone is preemption, which the
+  // lateness statistics already show.
+  if (std::min(cpu_ns, wall_ns) > budget_ns_) ++overruns_;
 }
 
 void TimingStats::AddWakeup(std::int64_t lateness_ns) noexcept { late_.Add(lateness_ns); }

@@ -177,6 +177,11 @@ void PublisherThread::Print() {
                train_.car_bc_kpag.empty() ? 0.0 : train_.car_bc_kpag[0] / kKpaPerPsi,
                v.loco_bc_kpag / kKpaPerPsi, v.penalty_active ? " PENALTY" : "",
                v.stand_timeout ? " STAND-TIMEOUT" : "");
+  if (have_stats_ && stats_.can_link_state != 0) {
+    static const char* const kLink[] = {"up", "DOWN", "BUS-OFF", "ERROR-PASSIVE"};
+    std::fprintf(status_out_, " CAN-%s",
+                 stats_.can_link_state < 4 ? kLink[stats_.can_link_state] : "?");
+  }
   if (have_stats_) {
     std::fprintf(
         status_out_, " | tick cpu p99 %.0f us, late p99 %.0f us, overruns %lld, faults %lld",

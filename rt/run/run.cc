@@ -296,18 +296,19 @@ int RunHil(const RunOptions& o) {
   }
   drivers::can::CanSource* source =
       virtual_stand ? virtual_source.get() : static_cast<drivers::can::CanSource*>(can_rx.get());
-  HilLoop loop(system.get(), source, &clock, &supervisor,
-               {&valve_ring, &train_ring, &command_ring, &stats_ring}, loop_options);
-
-  const models::LocoBrake loco_brake(train.loco_brake, step_s);
-  loop.set_loco_brake(&loco_brake);
-
   std::int64_t max_steps = -1;
   if (o.duration_s > 0.0) {
     max_steps = std::llround(o.duration_s / step_s);
   } else if (virtual_stand) {
     max_steps = std::llround(scenario->duration_s / step_s);
   }
+  loop_options.max_ticks = max_steps > 0 ? max_steps : 0;
+  HilLoop loop(system.get(), source, &clock, &supervisor,
+               {&valve_ring, &train_ring, &command_ring, &stats_ring}, loop_options);
+
+  const models::LocoBrake loco_brake(train.loco_brake, step_s);
+  loop.set_loco_brake(&loco_brake);
+
   std::printf(
       "brake-hil run: %s (%d cars, %d nodes), stand on %s, LCM %s, period %.3f ms, "
       "budget %.0f us%s\n",
@@ -322,19 +323,16 @@ int RunHil(const RunOptions& o) {
 
   loop.Start();
   while (!g_stop.load(std::memory_order_relaxed)) {
-    if (max_steps > 0 && system->step_count() >= max_steps) break;
-    if (!loop.RunOnce()) break;
+    if (loop.done() || !loop.RunOnce()) break;
   }
 
   // ---- Stop: the last tick is complete; flush and report. -----------------------------------
   drivers::LoopStats final_stats;
   HilLoop::InitLoopStats(loop_options, &final_stats);
   loop.FillFinalStats(clock.WallUtime(), &final_stats);
-  if (stats_ring.TryPush(final_stats)) {
-  }
+  // The publisher publishes the final statistics too (a full ring drops them: counted).
+  (void)stats_ring.TryPush(final_stats);
   publisher.StopAndFlush();
-  final_stats.ring_drops = static_cast<std::int64_t>(valve_ring.drops() + train_ring.drops() +
-                                                     command_ring.drops() + stats_ring.drops());
   final_stats.lcm_publish_errors = publisher.lcm_errors();
   final_stats.can_tx_errors = publisher.can_tx_errors();
   PrintSummary(stdout, final_stats, loop, publisher);

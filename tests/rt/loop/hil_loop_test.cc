@@ -245,13 +245,20 @@ TEST(HilLoopTest, LateByWholePeriodsCatchesUpAndBeyondTheBoundResyncs) {
 
 TEST(HilLoopTest, ScriptedComputeCostCountsOverrunsAndTicksThatOutrunThePeriodResync) {
   Rig rig({});
-  // 600 us of CPU per tick, no wall time: every tick is an overrun of the 500 us budget.
+  // 600 us of CPU per tick but no wall time: impossible for one thread, so it is the CPU
+  // clock's granularity (User-Mode Linux counts thread CPU in 10 ms jiffies), not an overrun.
   rig.clock.ScriptThreadCpu({0, 600'000}, /*advance_now=*/false);
   rig.loop.Start();
   for (int i = 0; i < 10; ++i) ASSERT_TRUE(rig.loop.RunOnce());
-  EXPECT_EQ(rig.loop.overruns(), 10);
+  EXPECT_EQ(rig.loop.overruns(), 0);
   EXPECT_EQ(rig.loop.timing().cpu().max(), 600'000);
   EXPECT_EQ(rig.loop.timing().wall().max(), 0);
+  // 600 us of CPU and wall time per tick: every tick is an overrun of the 500 us budget, and
+  // the wakeups stay on time (600 us < the 1 ms period).
+  rig.clock.ScriptThreadCpu({0, 600'000}, /*advance_now=*/true);
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(rig.loop.RunOnce());
+  EXPECT_EQ(rig.loop.overruns(), 10);
+  EXPECT_EQ(rig.loop.timing().wall().max(), 600'000);
   EXPECT_EQ(rig.loop.catchup_ticks(), 0);
   // 2.5 ms of CPU and wall time per tick: each wakeup is later than the last, until the
   // catch-up bound is exceeded and the loop resyncs instead of falling further behind.
@@ -263,6 +270,22 @@ TEST(HilLoopTest, ScriptedComputeCostCountsOverrunsAndTicksThatOutrunThePeriodRe
   EXPECT_EQ(rig.loop.resyncs(), rig.loop.deadline_faults());
   EXPECT_EQ(rig.loop.next_tick_ns() - rig.loop.start_ns(),
             (rig.loop.ticks() + rig.loop.skipped_ticks()) * rig.options.period_ns);
+}
+
+TEST(HilLoopTest, MaxTicksStopsExactlyEvenInTheMiddleOfACatchUp) {
+  HilLoopOptions opt;
+  opt.max_ticks = 7;
+  Rig rig({}, {}, opt);
+  rig.loop.Start();
+  ASSERT_TRUE(rig.loop.RunOnce());  // tick 1, on time
+  // Wake 8 periods late: 9 ticks are due but only 6 remain before max_ticks.
+  rig.clock.AdvanceNs(rig.loop.next_tick_ns() - rig.clock.NowNs() + 8 * opt.period_ns);
+  ASSERT_TRUE(rig.loop.RunOnce());
+  EXPECT_EQ(rig.loop.ticks(), 7);
+  EXPECT_EQ(rig.system.step_count(), 7);
+  EXPECT_TRUE(rig.loop.done());
+  ASSERT_TRUE(rig.loop.RunOnce());  // nothing more runs
+  EXPECT_EQ(rig.loop.ticks(), 7);
 }
 
 // Reads the er_kpag column (3rd) of RunScenario's CSV.
