@@ -180,8 +180,8 @@ void BM_HilLoopTick(benchmark::State& state) {
   }
   // The work was the intended one: every tick ran, nothing was dropped, the stand was heard
   // (no timeout penalty) and the frames were accepted (all but the first, a counter reference).
-  const std::int64_t drops = static_cast<std::int64_t>(valve.drops() + train.drops() +
-                                                       commands.drops() + stats.drops());
+  const std::int64_t drops =
+      static_cast<std::int64_t>(valve.drops() + train.drops() + commands.drops() + stats.drops());
   if (loop.ticks() != static_cast<std::int64_t>(state.iterations()) || drops != 0 ||
       supervisor.penalty_active() || loop.catchup_ticks() != 0) {
     state.SkipWithError("the loop did not run one clean tick per iteration");

@@ -1,0 +1,198 @@
+# Shared helpers of the end-to-end tests (sourced by tests/e2e/*_test.sh, which ctest runs
+# inside tools/vcan-sandbox: a vcan0 and a loopback multicast route exist, we are usually
+# root in a User-Mode Linux guest with one CPU).
+#
+#   source e2e_lib.sh NAME BRAKE_HIL VIRTUAL_STAND LCM_PROBE LCMLOG_DUMP CANDECODE
+#
+# Sets: $hil $stand $probe $dump $candecode (absolute paths), $src (source root), $tmp (the
+# evidence directory, kept when the test fails or E2E_KEEP=1), $lcm_url (the brake-hil default
+# udpm URL) and $lcm_rx_url (the same group with a large receive buffer for the subscribers).
+# Every background process started with bg() is killed (by its pid) when the script exits.
+set -uo pipefail
+
+e2e_name=$1
+shift
+abs() { echo "$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"; }
+hil=$(abs "${1:?usage: $e2e_name BRAKE_HIL VIRTUAL_STAND LCM_PROBE LCMLOG_DUMP CANDECODE}")
+stand=$(abs "$2")
+probe=$(abs "$3")
+dump=$(abs "$4")
+candecode=$(abs "$5")
+e2e_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+src=$(cd "$e2e_dir/../.." && pwd)
+cd "$src" || exit 1
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/e2e_${e2e_name}.XXXXXX")
+e2e_ok=0
+bg_pids=()
+lcm_url='udpm://239.255.76.67:7667?ttl=0'
+lcm_rx_url="$lcm_url"
+
+e2e_cleanup() {
+  local p
+  for p in "${bg_pids[@]}"; do kill -TERM "$p" 2>/dev/null; done
+  for p in "${bg_pids[@]}"; do wait "$p" 2>/dev/null; done
+  if [ "$e2e_ok" = 1 ] && [ "${E2E_KEEP:-0}" != 1 ]; then
+    rm -rf "$tmp"
+  else
+    echo "evidence kept in $tmp"
+  fi
+}
+trap e2e_cleanup EXIT
+
+fail() {
+  echo "FAIL: $*"
+  exit 1
+}
+pass() { echo "PASS: $*"; }
+measured() { echo "[measured] $*"; }
+# done_ok: call last; marks success (the evidence directory is then removed).
+done_ok() {
+  e2e_ok=1
+  echo "all checks passed"
+  exit 0
+}
+
+# bg NAME CMD...: runs CMD in the background, stdout to $tmp/NAME.out, stderr to
+# $tmp/NAME.err; its pid goes to $bg_pid and to the list killed at exit.
+bg() {
+  local name=$1
+  shift
+  "$@" >"$tmp/$name.out" 2>"$tmp/$name.err" &
+  bg_pid=$!
+  bg_pids+=("$bg_pid")
+}
+
+# stop PID [SIGNAL]: sends SIGNAL (TERM) and returns the process's exit status.
+stop() {
+  kill "-${2:-TERM}" "$1" 2>/dev/null
+  wait "$1"
+}
+
+# wait_for FILE REGEX SECONDS: true once FILE has a line matching REGEX.
+wait_for() {
+  local i
+  for ((i = 0; i < $3 * 10; i++)); do
+    grep -qE "$2" "$1" 2>/dev/null && return 0
+    sleep 0.1
+  done
+  return 1
+}
+
+# Builtin sleep (no fork/exec: exec is slow under UML): sleep_s SECONDS.
+exec {e2e_sleep_fd}<> <(:)
+sleep_s() { read -r -t "$1" -u "$e2e_sleep_fd" || true; }
+
+# The receive buffer of the LCM subscribers. Under UML on a loaded machine a subscriber can
+# go unscheduled for a few hundred ms; the default 208 KiB socket buffer holds ~270 ms of the
+# 1000 Hz valve channel, so datagrams were lost (65 % in a trial). In the UML guest (its own
+# kernel: this changes nothing on the host) raise the cap and ask for 16 MiB. In a native
+# network namespace net.core.rmem_max is the host's, so it is left alone there.
+if grep -q 'User Mode Linux' /proc/cpuinfo 2>/dev/null && [ "$(id -u)" = 0 ]; then
+  sysctl -q -w net.core.rmem_max=16777216 >/dev/null 2>&1 &&
+    lcm_rx_url="$lcm_url&recv_buf_size=16777216"
+fi
+
+# CRC-8 SAE J1850 (poly 0x1D, init 0xFF, xorout 0xFF) over hex bytes given as arguments;
+# an implementation independent of drivers/can (checked on "123456789" = 0x4B below).
+crc8() {
+  local crc=255 b i
+  for b in "$@"; do
+    crc=$((crc ^ 16#$b))
+    for i in 1 2 3 4 5 6 7 8; do
+      if ((crc & 128)); then crc=$((((crc << 1) ^ 0x1D) & 255)); else crc=$(((crc << 1) & 255)); fi
+    done
+  done
+  echo $((crc ^ 255))
+}
+[ "$(crc8 31 32 33 34 35 36 37 38 39)" = 75 ] || fail "test CRC-8 J1850 check value is not 0x4B"
+
+# command_frame HANDLE COUNTER [SERVICE_RAW]: a STAND_COMMAND for cansend, layout from
+# config/can/brake-stand.dbc: byte0 handle, byte1 service zone (0.5 %/bit), byte2
+# independent, byte3 flags, bytes 4-5 zero, byte6 alive counter (low nibble), byte7 CRC-8.
+command_frame() {
+  local b
+  b=($(printf '%02X %02X 00 00 00 00 %02X' "$1" "${3:-0}" "$(($2 & 15))"))
+  printf '210#%s%s%s%s%s%s%s%02X' "${b[@]}" "$(crc8 "${b[@]}")"
+}
+
+# start_candump NAME FILTER: candump -L of FILTER (candump syntax, e.g. vcan0,310:7FF) to
+# $tmp/NAME.log; returns once candump is listening: it has logged a marker frame 0x7FF sent
+# here (a fixed sleep is not enough under load: exec is slow in UML). Sets $candump_pid.
+start_candump() {
+  local i
+  stdbuf -oL candump -L "$2,7FF:7FF" >"$tmp/$1.log" 2>"$tmp/$1.err" &
+  candump_pid=$!
+  bg_pids+=("$candump_pid")
+  for i in $(seq 1 100); do
+    cansend vcan0 7FF#00
+    grep -q ' 7FF#' "$tmp/$1.log" && return 0
+    sleep_s 0.1
+  done
+  fail "candump ($2) did not start: $(cat "$tmp/$1.err")"
+}
+
+# wait_stand_frames SECONDS: true once a STAND_COMMAND is seen on vcan0 (a stand takes up to a
+# few seconds to start under UML on a loaded machine; brake-hil must not start before it, or
+# its 500 ms stand timeout fires before the first frame).
+wait_stand_frames() {
+  timeout "$1" candump -n 1 vcan0,210:7FF >/dev/null 2>&1
+}
+
+# start_lcm NAME: lcm-logger to $tmp/NAME.lcm, returns once it is subscribed. Sets $logger_pid.
+start_logger() {
+  bg "$1.logger" lcm-logger "--lcm-url=$lcm_rx_url" "$tmp/$1.lcm"
+  logger_pid=$bg_pid
+  wait_for "$tmp/$1.logger.out" 'Opening log file' 20 ||
+    fail "lcm-logger did not start: $(cat "$tmp/$1.logger.out" "$tmp/$1.logger.err")"
+}
+# stop_logger: SIGINT, the logger closes its file.
+stop_logger() { stop "$logger_pid" INT >/dev/null 2>&1; true; }
+
+# start_probe NAME DURATION: lcm-probe (a separate process) to $tmp/NAME.csv. Sets $probe_pid.
+start_probe() {
+  bg "$1.probe" "$probe" --lcm-url "$lcm_rx_url" --duration "$2" --csv "$tmp/$1.csv"
+  probe_pid=$bg_pid
+  wait_for "$tmp/$1.probe.err" 'listening' 20 || fail "lcm-probe did not start: $(cat "$tmp/$1.probe.err")"
+}
+
+# start_hil NAME ARGS...: brake-hil run --can vcan0 ARGS, output to $tmp/NAME.out/.err;
+# returns once its start line is printed. Sets $hil_pid.
+start_hil() {
+  local name=$1
+  shift
+  bg "$name" "$hil" run --can vcan0 "$@"
+  hil_pid=$bg_pid
+  wait_for "$tmp/$name.out" '^brake-hil run: .*period' 30 ||
+    fail "brake-hil run did not start: $(cat "$tmp/$name.out" "$tmp/$name.err")"
+}
+# stop_hil NAME: SIGTERM, checks exit status 0 and the exit summary.
+stop_hil() {
+  stop "$hil_pid" TERM
+  local rc=$?
+  [ $rc = 0 ] || fail "brake-hil run exited $rc on SIGTERM: $(tail -n 5 "$tmp/$1.out") $(cat "$tmp/$1.err")"
+  grep -q '^  CAN: ' "$tmp/$1.out" || fail "brake-hil run printed no exit summary: $(tail -n 5 "$tmp/$1.out")"
+}
+
+# json FILE KEY: a number from brake-hil's --stats-json file.
+json() { sed -n "s/.*\"$2\": \([-0-9.e]*\).*/\1/p" "$1" | head -n 1; }
+
+# fields LOG KIND: every field of the valve/stats/command events of an lcm-logger file (CSV).
+fields() { python3 "$e2e_dir/lcmlog_fields.py" "$1" "$2"; }
+
+# check_decoder LOG: this directory's decoder and tools/lcmlog's lcmlog-dump agree on every
+# valve event of LOG (same events, steps and ER/BP to the dump's 3 decimals): the decoder's
+# layout is the type's (lcmlog-dump checks the fingerprint and the exact size).
+check_decoder() {
+  "$dump" --channels BRAKE_HIL_VALVE "$1" >"$1.dump.csv" || fail "lcmlog-dump $1 failed"
+  fields "$1" valve >"$1.valve.csv" || fail "decoding $1 failed"
+  python3 - "$1.dump.csv" "$1.valve.csv" <<'EOF' || fail "lcmlog_fields.py disagrees with lcmlog-dump on $1"
+import csv, sys
+d = [r for r in csv.DictReader(open(sys.argv[1])) if r["decoded"] == "1"]
+v = list(csv.DictReader(open(sys.argv[2])))
+assert len(d) == len(v) and len(v) > 0, (len(d), len(v))
+for a, b in zip(d, v):
+    assert a["event"] == b["event"] and a["step"] == b["step"], (a, b)
+    for k in ("er_kpag", "bp_head_kpag"):
+        assert abs(float(a[k]) - float(b[k])) <= 0.0005 + 1e-9, (k, a, b)
+EOF
+}
