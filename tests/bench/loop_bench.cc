@@ -11,8 +11,9 @@
 //   reached the rear car (see step_bench.cc: an idle, charged train would look cheaper), and it
 //   is put back to that state, untimed, every kWindowTicks ticks; the replayed frames restart
 //   with it, with the alive counter running on (no reject after the first frame). Counters:
-//   items/s (ticks/s), period_frac (time per tick / 1 ms period, e.g. 0.05 = 5 % of the
-//   period), per_car (time per tick and car) and t_start_s.
+//   items/s (ticks/s), per_car (CPU time per tick and car) and t_start_s. The CPU
+//   column is the figure to hold against the 1 ms period; on a loaded machine the wall Time
+//   column is larger (the process is preempted).
 //
 // The configuration comes from the source tree (BRAKE_HIL_SOURCE_DIR, set by CMake).
 
@@ -193,10 +194,6 @@ void BM_HilLoopTick(benchmark::State& state) {
     return;
   }
   state.SetItemsProcessed(state.iterations());
-  // Seconds per tick / v with v = 1 ms: the fraction of the period one tick takes.
-  state.counters["period_frac"] = benchmark::Counter(
-      static_cast<double>(kPeriodNs) * 1e-9,
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
   state.counters["per_car"] =
       benchmark::Counter(static_cast<double>(cars), benchmark::Counter::kIsIterationInvariantRate |
                                                         benchmark::Counter::kInvert);

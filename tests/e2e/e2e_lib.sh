@@ -78,8 +78,15 @@ wait_for() {
   return 1
 }
 
-# Builtin sleep (no fork/exec: exec is slow under UML): sleep_s SECONDS.
-exec {e2e_sleep_fd}<> <(:)
+# Builtin sleep (no fork/exec: exec is slow under UML): sleep_s SECONDS. read -t on a FIFO
+# that we hold open for writing too, so it never sees data or EOF. The FIFO lives in the
+# guest's private /dev/shm when there is one (FIFOs on UML's hostfs are the host's).
+e2e_fifo_dir=/dev/shm
+[ -d "$e2e_fifo_dir" ] && [ -w "$e2e_fifo_dir" ] || e2e_fifo_dir=$tmp
+e2e_fifo=$(mktemp -u "$e2e_fifo_dir/e2e_sleep.XXXXXX")
+mkfifo "$e2e_fifo" || { echo "FAIL: mkfifo $e2e_fifo"; exit 1; }
+exec {e2e_sleep_fd}<>"$e2e_fifo"
+rm -f "$e2e_fifo"
 sleep_s() { read -r -t "$1" -u "$e2e_sleep_fd" || true; }
 
 # The receive buffer of the LCM subscribers. Under UML on a loaded machine a subscriber can

@@ -1,0 +1,44 @@
+# End-to-end tests of the real `brake-hil run` process: each boots tools/vcan-sandbox (vcan0
+# and a loopback multicast route; ~6 s of User-Mode Linux boot here) and runs brake-hil, a
+# stand (virtual-stand or can-utils) and the LCM/CAN observers as separate processes
+# (label vcan;e2e). e2e_exit_codes needs no CAN and runs directly (label e2e).
+if(NOT (TARGET brake-hil AND TARGET virtual-stand AND TARGET lcm-probe AND TARGET lcmlog-dump
+        AND TARGET candecode))
+  return()
+endif()
+
+set(E2E_BINARIES
+    $<TARGET_FILE:brake-hil> $<TARGET_FILE:virtual-stand> $<TARGET_FILE:lcm-probe>
+    $<TARGET_FILE:lcmlog-dump> $<TARGET_FILE:candecode>)
+
+# brake_hil_add_e2e(NAME SCRIPT TIMEOUT_S): ctest test e2e_NAME running SCRIPT in the sandbox.
+# The sandbox's own timeout is the test's minus 10 s, so a hung guest is reported by the
+# sandbox (exit 124, "timed out") rather than killed by ctest.
+function(brake_hil_add_e2e name script timeout_s)
+  math(EXPR sandbox_timeout "${timeout_s} - 10")
+  add_test(NAME e2e_${name}
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/vcan-sandbox --timeout ${sandbox_timeout} --
+                   bash ${CMAKE_CURRENT_SOURCE_DIR}/${script} ${E2E_BINARIES})
+  set_tests_properties(e2e_${name} PROPERTIES
+    LABELS "vcan;e2e"
+    TIMEOUT ${timeout_s}
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    ENVIRONMENT "BRAKE_HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+# Timeouts: about twice each test's wall time measured here under `ctest -j2` on a busy
+# 2-core machine (UML boot included), so a slow machine is not mistaken for a hang.
+brake_hil_add_e2e(full_service full_service_test.sh 150)
+brake_hil_add_e2e(penalty penalty_test.sh 120)
+brake_hil_add_e2e(bad_frames bad_frames_test.sh 120)
+brake_hil_add_e2e(flood flood_test.sh 120)
+brake_hil_add_e2e(link_down_up link_down_up_test.sh 120)
+brake_hil_add_e2e(gauges gauges_test.sh 120)
+
+# Start-up errors need no CAN at all: run on the host.
+add_test(NAME e2e_exit_codes
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/exit_codes_test.sh $<TARGET_FILE:brake-hil>)
+set_tests_properties(e2e_exit_codes PROPERTIES
+  LABELS "e2e"
+  TIMEOUT 60
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
