@@ -205,7 +205,8 @@ int RunHil(const RunOptions& o) {
     if (can_rx) {
       drivers::can::SocketCan::Options tx;
       tx.interface = o.can_interface;
-      // The TX socket reads nothing: a filter no 11-bit data frame matches (RTR only).
+      // The TX socket is never read: its filter passes only ID 0x7FF (the lowest-priority
+      // 11-bit ID, unused by the stand map), and the kernel drops when its buffer is full.
       tx.filters.push_back({0x7FF, 0x7FF, false});
       tx.receive_errors = false;
       can_tx = drivers::can::SocketCan::Open(tx, &error);
