@@ -24,6 +24,10 @@ cd "$src" || exit 1
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/e2e_${e2e_name}.XXXXXX")
 e2e_ok=0
 bg_pids=()
+# Debian's interpreter (CI installs python3): a pyenv shim first on PATH costs ~8 s per start
+# under UML (measured; /usr/bin/python3 starts in 0.5 s there). Standard library only.
+py=/usr/bin/python3
+[ -x "$py" ] || py=python3
 lcm_url='udpm://239.255.76.67:7667?ttl=0'
 lcm_rx_url="$lcm_url"
 
@@ -44,6 +48,8 @@ fail() {
   exit 1
 }
 pass() { echo "PASS: $*"; }
+# phase TEXT: a progress line with the seconds since the script started (bash's $SECONDS).
+phase() { echo "--- ${SECONDS} s: $*"; }
 measured() { echo "[measured] $*"; }
 # done_ok: call last; marks success (the evidence directory is then removed).
 done_ok() {
@@ -184,7 +190,7 @@ stop_hil() {
 json() { sed -n "s/.*\"$2\": \([-0-9.e]*\).*/\1/p" "$1" | head -n 1; }
 
 # fields LOG KIND: every field of the valve/stats/command events of an lcm-logger file (CSV).
-fields() { python3 "$e2e_dir/lcmlog_fields.py" "$1" "$2"; }
+fields() { "$py" "$e2e_dir/lcmlog_fields.py" "$1" "$2"; }
 
 # check_decoder LOG: this directory's decoder and tools/lcmlog's lcmlog-dump agree on every
 # valve event of LOG (same events, steps and ER/BP to the dump's 3 decimals): the decoder's
@@ -192,7 +198,7 @@ fields() { python3 "$e2e_dir/lcmlog_fields.py" "$1" "$2"; }
 check_decoder() {
   "$dump" --channels BRAKE_HIL_VALVE "$1" >"$1.dump.csv" || fail "lcmlog-dump $1 failed"
   fields "$1" valve >"$1.valve.csv" || fail "decoding $1 failed"
-  python3 - "$1.dump.csv" "$1.valve.csv" <<'EOF' || fail "lcmlog_fields.py disagrees with lcmlog-dump on $1"
+  "$py" - "$1.dump.csv" "$1.valve.csv" <<'EOF' || fail "lcmlog_fields.py disagrees with lcmlog-dump on $1"
 import csv, sys
 d = [r for r in csv.DictReader(open(sys.argv[1])) if r["decoded"] == "1"]
 v = list(csv.DictReader(open(sys.argv[2])))

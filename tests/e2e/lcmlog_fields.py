@@ -85,6 +85,34 @@ def Decode(kind, payload):
     return row
 
 
+def Rows(path, kind):
+    """Every event of KIND in the log as a dict (plus event and log_utime)."""
+    rows = []
+    for number, utime, channel, payload in Events(path):
+        if channel == CHANNELS[kind]:
+            row = Decode(kind, payload)
+            row["event"], row["log_utime"] = number, utime
+            rows.append(row)
+    return rows
+
+
+def CheckAgainstDump(path, dump_csv):
+    """Raises AssertionError unless this decoder and lcmlog-dump (tools/lcmlog, which checks
+    the fingerprint and the exact size) agree on every valve event of the log: same events,
+    steps, and ER/BP to the dump's three decimals. Returns the number of events compared."""
+    import csv
+    with open(dump_csv) as f:
+        d = [r for r in csv.DictReader(f) if r["channel"] == CHANNELS["valve"]]
+    v = Rows(path, "valve")
+    assert len(d) == len(v) and v, "%d events in lcmlog-dump, %d decoded" % (len(d), len(v))
+    for a, b in zip(d, v):
+        assert a["decoded"] == "1", a
+        assert int(a["event"]) == b["event"] and int(a["step"]) == b["step"], (a, b)
+        for k in ("er_kpag", "bp_head_kpag"):
+            assert abs(float(a[k]) - b[k]) <= 0.0005 + 1e-9, (k, a, b)
+    return len(v)
+
+
 def main():
     if len(sys.argv) != 3 or sys.argv[2] not in CHANNELS:
         raise SystemExit("usage: lcmlog_fields.py LOG valve|stats|command")

@@ -50,7 +50,7 @@ fields "$tmp/run.lcm" stats >"$tmp/stats.csv"
 cp "$tmp/run.lcm.valve.csv" "$tmp/valve.csv"
 measured "brake-hil: $(grep -E '^  (overruns|CAN|stand)' "$tmp/hil.out" | tr -s ' ' | tr '\n' ';')"
 
-python3 - "$tmp" <<'EOF' || fail "penalty timeline (above)"
+"$py" - "$tmp" <<'EOF' || fail "penalty timeline (above)"
 import csv, sys
 tmp = sys.argv[1]
 rd = lambda n: list(csv.DictReader(open("%s/%s.csv" % (tmp, n))))
