@@ -99,6 +99,12 @@ void StandSupervisor::Update(std::int64_t now_ns) noexcept {
 }
 
 models::HandleCommand StandSupervisor::applied() const noexcept {
+  // The engineer's emergency always applies, penalty or not (the emergency position vents
+  // the pipe directly on a real 26C stand), as long as the stand is talking.
+  if (penalty_active_ && has_command_ && !stand_timeout_ &&
+      command_.handle == drivers::can::kHandleEmergency) {
+    return models::HandleCommand{models::HandlePosition::kEmergency, 0.0};
+  }
   if (penalty_active_) {
     return models::HandleCommand{config_.penalty == PenaltyHandle::kEmergency
                                      ? models::HandlePosition::kEmergency

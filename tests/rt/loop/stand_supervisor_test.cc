@@ -258,6 +258,21 @@ TEST(StandSupervisorTest,
   EXPECT_EQ(e.sup.applied().position, HandlePosition::kFullService);
 }
 
+TEST(StandSupervisorTest, TheStandsEmergencyOverridesAFullServicePenalty) {
+  Established e;  // penalty: full service (the default)
+  e.sup.Update(600 * kMs);
+  ASSERT_TRUE(e.sup.penalty_active());
+  ASSERT_EQ(e.sup.applied().position, HandlePosition::kFullService);
+  EXPECT_TRUE(e.sup.Process(e.stand.Frame(can::kHandleEmergency), 700 * kMs, nullptr));
+  e.sup.Update(700 * kMs);
+  EXPECT_TRUE(e.sup.penalty_active()) << "emergency does not clear the latch";
+  EXPECT_EQ(e.sup.applied().position, HandlePosition::kEmergency);
+  // Back to full service: the penalty (full service) still holds, so nothing is released.
+  EXPECT_TRUE(e.sup.Process(e.stand.Frame(can::kHandleFullService), 720 * kMs, nullptr));
+  EXPECT_EQ(e.sup.applied().position, HandlePosition::kFullService);
+  EXPECT_TRUE(e.sup.penalty_active());
+}
+
 TEST(StandSupervisorTest, ReleaseAlsoClearsThePenalty) {
   Established e;
   e.sup.Update(600 * kMs);
