@@ -101,11 +101,12 @@ bool HilLoop::RunOnce() noexcept {
   const std::int64_t due = 1 + late / period;
   const std::int64_t bound = 1 + static_cast<std::int64_t>(options_.max_catchup);
   std::int64_t run = due;
+  std::int64_t skip = 0;
   if (due > bound) {
     run = bound;
+    skip = due - bound;
     stats_.AddResync();
     stats_.AddDeadlineFault();
-    skipped_ticks_ += due - bound;
     last_fault_tick_ = ticks_;
   }
   if (options_.max_ticks > 0) run = std::min(run, options_.max_ticks - ticks_);
@@ -116,6 +117,8 @@ bool HilLoop::RunOnce() noexcept {
   for (std::int64_t i = 0; i < run; ++i) {
     if (!Tick(due_ns + i * period)) return false;
   }
+  // Counted after the ticks that ran, so the loop clock (below) never steps back.
+  skipped_ticks_ += skip;
   return true;
 }
 
@@ -133,6 +136,11 @@ void HilLoop::set_loco_brake(const models::LocoBrake* brake) noexcept {
 }
 
 bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
+  // The stand supervisor and the CAN source run on the loop clock: the schedule minus the
+  // steps a resync skipped, i.e. model time on the monotonic base. After a stall, the frames
+  // that queued up meanwhile are drained in the first tick, and the skipped time does not
+  // count as stand silence (it would give a false stand timeout and penalty).
+  const std::int64_t loop_ns = tick_ns - skipped_ticks_ * options_.period_ns;
   // Exactly two ThreadCpuNs() calls per tick (FakeClock scripts rely on it).
   const std::int64_t wall0 = clock_->NowNs();
   const std::int64_t cpu0 = clock_->ThreadCpuNs();
@@ -141,13 +149,13 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
   // 1. Drain CAN (bounded) into the supervisor.
   int n_events = 0;
   for (int r = 0; r < kMaxReadsPerTick; ++r) {
-    int n = can_->Read(frames_.data(), kFramesPerRead, tick_ns);
+    int n = can_->Read(frames_.data(), kFramesPerRead, loop_ns);
     if (n < 0) n = 0;
     if (n > kFramesPerRead) n = kFramesPerRead;
     frames_read_ += n;
     for (int i = 0; i < n; ++i) {
       drivers::CommandEvent* ev = n_events < kMaxEventsPerTick ? &events_[n_events] : nullptr;
-      if (supervisor_->Process(frames_[i], tick_ns, ev)) {
+      if (supervisor_->Process(frames_[i], loop_ns, ev)) {
         if (ev != nullptr)
           ++n_events;
         else
@@ -157,7 +165,7 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
     if (n < kFramesPerRead) break;
     if (r == kMaxReadsPerTick - 1) ++drain_limit_hits_;
   }
-  supervisor_->Update(tick_ns);
+  supervisor_->Update(loop_ns);
 
   // 2. Inputs to the model.
   system_->set_handle(supervisor_->applied());

@@ -272,6 +272,95 @@ TEST(HilLoopTest, ScriptedComputeCostCountsOverrunsAndTicksThatOutrunThePeriodRe
             (rig.loop.ticks() + rig.loop.skipped_ticks()) * rig.options.period_ns);
 }
 
+// A socket-like source: frames become readable at their real (monotonic) arrival time,
+// whatever the loop's clock says, as a kernel socket queues them during a stall.
+class QueueingSource final : public can::CanSource {
+ public:
+  QueueingSource(std::vector<CanFrame> frames, FakeClock* clock)
+      : frames_(std::move(frames)), clock_(clock) {}
+  int Read(CanFrame* out, int max, std::int64_t /*now_ns*/) noexcept override {
+    int n = 0;
+    while (n < max && next_ < frames_.size() &&
+           kStartNs + frames_[next_].rx_time_ns <= clock_->NowNs()) {
+      out[n++] = frames_[next_++];
+    }
+    return n;
+  }
+  can::LinkState link_state() const noexcept override { return can::LinkState::kUp; }
+  const can::CanRxCounters& counters() const noexcept override { return counters_; }
+
+ private:
+  std::vector<CanFrame> frames_;
+  FakeClock* clock_;
+  std::size_t next_{0};
+  can::CanRxCounters counters_{};
+};
+
+// A stall long enough for a resync (800 ms > the 10-tick catch-up bound) while the stand keeps
+// sending: the frames queued during the stall arrive in the first tick after it, and the
+// skipped time is not stand silence: no stand timeout, no penalty.
+TEST(HilLoopTest, AResyncAfterAStallIsNotAStandTimeout) {
+  Rig rig({});
+  QueueingSource source(Frames(0, 5000, 0,
+                               [](double) -> Handle {
+                                 return {can::kHandleRelease, 0.0};
+                               }),
+                        &rig.clock);
+  HilLoop loop(&rig.system, &source, &rig.clock, &rig.supervisor,
+               HilLoopRings{&rig.valve, &rig.train, &rig.commands, &rig.stats}, rig.options);
+  auto drain = [&] {
+    while (rig.valve.TryFront() != nullptr) rig.valve.Pop();
+    while (rig.train.TryFront() != nullptr) rig.train.Pop();
+    while (rig.commands.TryFront() != nullptr) rig.commands.Pop();
+    while (rig.stats.TryFront() != nullptr) rig.stats.Pop();
+  };
+  loop.Start();
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_TRUE(loop.RunOnce());
+    drain();
+  }
+  rig.clock.AdvanceNs(loop.next_tick_ns() - rig.clock.NowNs() + 800 * kMs);  // the stall
+  ASSERT_TRUE(loop.RunOnce());
+  drain();
+  for (int i = 0; i < 1000; ++i) {
+    ASSERT_TRUE(loop.RunOnce());
+    drain();
+  }
+  EXPECT_EQ(loop.resyncs(), 1);
+  EXPECT_EQ(loop.skipped_ticks(), 800 - 10);
+  EXPECT_EQ(rig.supervisor.counters().timeouts, 0);
+  EXPECT_EQ(rig.supervisor.counters().penalties, 0);
+  EXPECT_FALSE(rig.supervisor.penalty_active());
+  // Every frame sent up to now was accepted (the first only sets the counter reference).
+  EXPECT_EQ(rig.supervisor.counters().accepted, (1000 + 800 + 1000) / 20);
+}
+
+// A real silence after a resync still times out, 500 ms of loop time after the last frame.
+TEST(HilLoopTest, ASilenceAfterAResyncStillTimesOut) {
+  Rig rig({});
+  QueueingSource source(Frames(0, 1000, 0,
+                               [](double) -> Handle {
+                                 return {can::kHandleRelease, 0.0};
+                               }),
+                        &rig.clock);
+  HilLoop loop(&rig.system, &source, &rig.clock, &rig.supervisor,
+               HilLoopRings{&rig.valve, &rig.train, &rig.commands, &rig.stats}, rig.options);
+  loop.Start();
+  for (int i = 0; i < 900; ++i) ASSERT_TRUE(loop.RunOnce());
+  rig.clock.AdvanceNs(loop.next_tick_ns() - rig.clock.NowNs() + 300 * kMs);  // a resync
+  ASSERT_TRUE(loop.RunOnce());
+  ASSERT_EQ(loop.resyncs(), 1);
+  // The last frame (t = 1000 ms) was drained right after the stall, at loop time 911 ms.
+  std::int64_t timeout_tick = -1;
+  for (int i = 0; i < 700 && timeout_tick < 0; ++i) {
+    ASSERT_TRUE(loop.RunOnce());
+    if (rig.supervisor.stand_timeout()) timeout_tick = loop.ticks();
+  }
+  ASSERT_GT(timeout_tick, 0);
+  const std::int64_t last_valid_tick = (rig.supervisor.last_valid_ns() - kStartNs) / kMs;
+  EXPECT_EQ(timeout_tick - 1 - last_valid_tick, 500);
+}
+
 TEST(HilLoopTest, MaxTicksStopsExactlyEvenInTheMiddleOfACatchUp) {
   HilLoopOptions opt;
   opt.max_ticks = 7;
