@@ -34,6 +34,13 @@ class CanSource {
   /// number of non-blocking syscalls. `now_ns` is the loop's monotonic time (for sources that
   /// generate frames or rate-limit reopen attempts).
   virtual int Read(CanFrame* out, int max, std::int64_t now_ns) noexcept = 0;
+  /// Which clock the frames' arrival follows, for the stand-timeout supervision. false (a
+  /// device, the default): frames arrive in real time whatever the loop does, so silence is
+  /// measured on the monotonic clock at the tick (a loop stall then never looks like stand
+  /// silence: what queued up is drained at once). true (the built-in virtual stand, replayed
+  /// logs): frames are produced on the loop's own clock (`now_ns` of Read), so silence is
+  /// measured there.
+  virtual bool frames_on_loop_clock() const noexcept { return false; }
   virtual LinkState link_state() const noexcept = 0;
   virtual const CanRxCounters& counters() const noexcept = 0;
 };

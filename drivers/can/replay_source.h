@@ -20,6 +20,7 @@ class ReplaySource final : public CanSource {
   explicit ReplaySource(std::vector<CanFrame> frames, std::int64_t start_ns = 0);
 
   /// Copies up to `max` due frames into `out`. No allocation, no syscalls.
+  bool frames_on_loop_clock() const noexcept override { return true; }
   int Read(CanFrame* out, int max, std::int64_t now_ns) noexcept override;
   LinkState link_state() const noexcept override { return link_state_; }
   const CanRxCounters& counters() const noexcept override { return counters_; }

@@ -136,15 +136,18 @@ void HilLoop::set_loco_brake(const models::LocoBrake* brake) noexcept {
 }
 
 bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
-  // The stand supervisor and the CAN source run on the loop clock: the schedule minus the
-  // steps a resync skipped, i.e. model time on the monotonic base. After a stall, the frames
-  // that queued up meanwhile are drained in the first tick, and the skipped time does not
-  // count as stand silence (it would give a false stand timeout and penalty).
+  // Loop time: the schedule minus the steps a resync skipped, i.e. model time on the
+  // monotonic base. Sources that produce frames on the loop's clock (the virtual stand,
+  // replays) read on it and are supervised on it. Device frames arrive in real time, so the
+  // stand timeout for them runs on the tick's monotonic time: after a stall the frames that
+  // queued meanwhile are drained at once, and neither the stall nor a catch-up (ticks that run
+  // behind real time) looks like stand silence.
   const std::int64_t loop_ns = tick_ns - skipped_ticks_ * options_.period_ns;
   // Exactly two ThreadCpuNs() calls per tick (FakeClock scripts rely on it).
   const std::int64_t wall0 = clock_->NowNs();
   const std::int64_t cpu0 = clock_->ThreadCpuNs();
   const std::int64_t utime = clock_->WallUtime();
+  const std::int64_t supervise_ns = can_->frames_on_loop_clock() ? loop_ns : wall0;
 
   // 1. Drain CAN (bounded) into the supervisor.
   int n_events = 0;
@@ -155,7 +158,7 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
     frames_read_ += n;
     for (int i = 0; i < n; ++i) {
       drivers::CommandEvent* ev = n_events < kMaxEventsPerTick ? &events_[n_events] : nullptr;
-      if (supervisor_->Process(frames_[i], loop_ns, ev)) {
+      if (supervisor_->Process(frames_[i], supervise_ns, ev)) {
         if (ev != nullptr)
           ++n_events;
         else
@@ -165,7 +168,7 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
     if (n < kFramesPerRead) break;
     if (r == kMaxReadsPerTick - 1) ++drain_limit_hits_;
   }
-  supervisor_->Update(loop_ns);
+  supervisor_->Update(supervise_ns);
 
   // 2. Inputs to the model.
   system_->set_handle(supervisor_->applied());

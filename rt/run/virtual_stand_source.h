@@ -19,6 +19,7 @@ class VirtualStandSource final : public drivers::can::CanSource {
   VirtualStandSource(const config::Scenario& scenario, std::uint32_t command_id,
                      std::int64_t period_ns, std::int64_t start_ns, std::int64_t epoch_offset_ns);
 
+  bool frames_on_loop_clock() const noexcept override { return true; }
   int Read(drivers::can::CanFrame* out, int max, std::int64_t now_ns) noexcept override;
   drivers::can::LinkState link_state() const noexcept override {
     return drivers::can::LinkState::kUp;

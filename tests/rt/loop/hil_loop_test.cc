@@ -335,7 +335,8 @@ TEST(HilLoopTest, AResyncAfterAStallIsNotAStandTimeout) {
   EXPECT_EQ(rig.supervisor.counters().accepted, (1000 + 800 + 1000) / 20);
 }
 
-// A real silence after a resync still times out, 500 ms of loop time after the last frame.
+// A real silence after a resync still times out: 500 ms of real time after the last frame
+// was drained (which, after a stall, is when the loop could first see it).
 TEST(HilLoopTest, ASilenceAfterAResyncStillTimesOut) {
   Rig rig({});
   QueueingSource source(Frames(0, 1000, 0,
@@ -350,15 +351,15 @@ TEST(HilLoopTest, ASilenceAfterAResyncStillTimesOut) {
   rig.clock.AdvanceNs(loop.next_tick_ns() - rig.clock.NowNs() + 300 * kMs);  // a resync
   ASSERT_TRUE(loop.RunOnce());
   ASSERT_EQ(loop.resyncs(), 1);
-  // The last frame (t = 1000 ms) was drained right after the stall, at loop time 911 ms.
-  std::int64_t timeout_tick = -1;
-  for (int i = 0; i < 700 && timeout_tick < 0; ++i) {
+  // The frames of 900..1000 ms queued during the stall were drained at its end (1200 ms).
+  EXPECT_EQ(rig.supervisor.last_valid_ns() - kStartNs, 1200 * kMs);
+  std::int64_t timeout_at_ns = -1;
+  for (int i = 0; i < 700 && timeout_at_ns < 0; ++i) {
     ASSERT_TRUE(loop.RunOnce());
-    if (rig.supervisor.stand_timeout()) timeout_tick = loop.ticks();
+    if (rig.supervisor.stand_timeout()) timeout_at_ns = rig.clock.NowNs();
   }
-  ASSERT_GT(timeout_tick, 0);
-  const std::int64_t last_valid_tick = (rig.supervisor.last_valid_ns() - kStartNs) / kMs;
-  EXPECT_EQ(timeout_tick - 1 - last_valid_tick, 500);
+  ASSERT_GT(timeout_at_ns, 0);
+  EXPECT_EQ(timeout_at_ns - rig.supervisor.last_valid_ns(), 500 * kMs);
 }
 
 TEST(HilLoopTest, MaxTicksStopsExactlyEvenInTheMiddleOfACatchUp) {
