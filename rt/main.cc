@@ -165,6 +165,10 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_option("--rt-priority", run_opt.rt_priority, "SCHED_FIFO priority (0 = none)")
       ->capture_default_str();
+  run->add_option("--publisher-priority", run_opt.publisher_priority,
+                  "SCHED_FIFO priority of the LCM/CAN publisher thread, below --rt-priority (0 = "
+                  "normal; shortens the frame-to-LCM latency under load)")
+      ->capture_default_str();
   run->add_option("--cpu", run_opt.cpu, "pin the loop to this CPU (-1 = no)")
       ->capture_default_str();
   run->add_option("--duration", run_opt.duration_s,

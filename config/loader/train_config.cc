@@ -12,6 +12,8 @@ namespace brake_hil::config {
 namespace {
 
 constexpr int kMaxCars = 1000;
+// Resizing (brake-hil run --cars, benchmarks) may go further: capacity measurements, not trains.
+constexpr int kMaxResizeCars = 20000;
 constexpr int kMaxElementsPerCar = 64;
 constexpr int kMaxLocoElements = 64;
 constexpr double kMinTemperatureC = -50.0;
@@ -400,9 +402,9 @@ TrainConfig LoadTrain(const std::string& path) {
 
 void ResizeTrain(TrainConfig* cfg, int num_cars, int elements_per_car) {
   if (cfg == nullptr) throw std::invalid_argument("ResizeTrain: cfg is null");
-  if (num_cars < 1 || num_cars > kMaxCars)
+  if (num_cars < 1 || num_cars > kMaxResizeCars)
     throw ConfigError(cfg->file, "cars.count",
-                      "must be in 1..1000 (got " + std::to_string(num_cars) + ")");
+                      "must be in 1..20000 when resized (got " + std::to_string(num_cars) + ")");
   if (elements_per_car < 1 || elements_per_car > kMaxElementsPerCar)
     throw ConfigError(cfg->file, "pipe.elements_per_car",
                       "must be in 1..64 (got " + std::to_string(elements_per_car) + ")");

@@ -1,9 +1,12 @@
 #include "rt/run/publisher_thread.h"
 
+#include <pthread.h>
+#include <sched.h>
 #include <time.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "drivers/can/brake_stand_codec.h"
 #include "drivers/can/socketcan.h"
@@ -48,12 +51,21 @@ PublisherThread::~PublisherThread() {
   if (thread_.joinable()) StopAndFlush();
 }
 
-void PublisherThread::Start() {
+std::string PublisherThread::Start() {
   const std::int64_t now = MonotonicNs();
   next_gauges_ns_ = now;
   next_status_ns_ = now;
   next_print_ns_ = now + static_cast<std::int64_t>(options_.print_period_s * 1e9);
   thread_ = std::thread([this] { Main(); });
+  if (options_.fifo_priority <= 0) return "";
+  sched_param sp{};
+  sp.sched_priority = options_.fifo_priority;
+  const int e = pthread_setschedparam(thread_.native_handle(), SCHED_FIFO, &sp);
+  if (e == 0) return "";
+  return "publisher SCHED_FIFO priority " + std::to_string(options_.fifo_priority) + " refused (" +
+         std::strerror(e) +
+         "): it runs under the normal scheduler; needs "
+         "CAP_SYS_NICE or an 'rtprio' entry in /etc/security/limits.conf";
 }
 
 void PublisherThread::StopAndFlush() {

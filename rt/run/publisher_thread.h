@@ -33,6 +33,9 @@ struct PublisherOptions {
   double poll_period_s{0.0005};  ///< how often the thread looks at the rings
   double print_period_s{1.0};    ///< status line on stdout; <= 0 = never
   int rear_car{0};               ///< 0-based index of the car shown in the status line
+  /// SCHED_FIFO priority of this thread (0 = normal scheduler). Below the loop's: it only
+  /// shortens the frame-to-LCM latency under load (it sleeps between polls).
+  int fifo_priority{0};
 };
 
 /// The non-real-time side: drains the loop's rings and publishes them over LCM at the
@@ -54,7 +57,8 @@ class PublisherThread {
                   std::FILE* status_out);
   ~PublisherThread();
 
-  void Start();
+  /// Starts the thread. Returns "" or a warning (the requested priority was refused).
+  std::string Start();
   /// Drains what is left in the rings, publishes it and joins the thread.
   void StopAndFlush();
 

@@ -154,7 +154,11 @@ bool WriteStatsJson(const std::string& path, const drivers::LoopStats& s, const 
 int RunHil(const RunOptions& o) {
   // ---- Configuration: everything is checked before anything starts. ----------------------
   config::TrainConfig train = config::LoadTrain(o.train_path);
-  if (o.cars > 0) config::ResizeTrain(&train, o.cars, train.elements_per_car);
+  if (o.cars != 0) {
+    if (o.cars < 1 || o.cars > 20000)
+      BadFlag("--cars", "must be in 1..20000, got " + std::to_string(o.cars));
+    config::ResizeTrain(&train, o.cars, train.elements_per_car);
+  }
   const config::CanMapConfig can_map = config::LoadCanMap(o.can_map_path);
   const bool virtual_stand = o.can_interface == "virtual";
   std::optional<config::Scenario> scenario;
@@ -174,6 +178,11 @@ int RunHil(const RunOptions& o) {
   if (o.rt_priority < 0 || o.rt_priority > 99)
     BadFlag("--rt-priority",
             "must be in 0..99 (0 = no SCHED_FIFO), got " + std::to_string(o.rt_priority));
+  if (o.publisher_priority < 0 || o.publisher_priority > 99 ||
+      (o.publisher_priority > 0 && o.publisher_priority >= o.rt_priority))
+    BadFlag("--publisher-priority", "must be in 0..99 and below --rt-priority (" +
+                                        std::to_string(o.rt_priority) + "), got " +
+                                        std::to_string(o.publisher_priority));
   const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
   if (o.cpu < -1 || o.cpu >= ncpu)
     BadFlag("--cpu", "must be -1 (no pinning) or 0.." + std::to_string(ncpu - 1) + ", got " +
@@ -268,6 +277,7 @@ int RunHil(const RunOptions& o) {
   pub_opt.mr_psig = models::PaAbsToPsig(train.air_brake.valve.main_reservoir_pa);
   pub_opt.print_period_s = o.quiet ? 0.0 : 1.0;
   pub_opt.rear_car = system->num_cars() - 1;
+  pub_opt.fifo_priority = o.publisher_priority;
   PublisherThread publisher(pub_opt, {&valve_ring, &train_ring, &command_ring, &stats_ring},
                             lcm.get(), can_tx.get(), stdout);
 
@@ -279,8 +289,9 @@ int RunHil(const RunOptions& o) {
     sigaddset(&block, SIGINT);
     sigaddset(&block, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &block, &old);
-    publisher.Start();
+    const std::string warning = publisher.Start();
     pthread_sigmask(SIG_SETMASK, &old, nullptr);
+    if (!warning.empty()) std::fprintf(stderr, "brake-hil: warning: %s\n", warning.c_str());
   }
   RtSetupOptions rt_opt;
   rt_opt.rt_priority = o.rt_priority;

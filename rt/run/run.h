@@ -19,6 +19,7 @@ struct RunOptions {
   double budget_us{500.0};
   int max_catchup{10};
   int rt_priority{0};
+  int publisher_priority{0};  ///< SCHED_FIFO of the publisher thread (0 = normal)
   int cpu{-1};
   double duration_s{-1.0};  ///< < 0: until SIGINT/SIGTERM (virtual stand: scenario end)
   std::string stats_json;   ///< write the final timing statistics here ("" = don't)

@@ -292,7 +292,7 @@ TEST(ResizeTrain, RejectsBadSizes) {
   } catch (const ConfigError& e) {
     EXPECT_EQ(e.key(), "pipe.elements_per_car");
   }
-  EXPECT_THROW(ResizeTrain(&cfg, 1001, 1), ConfigError);
+  EXPECT_THROW(ResizeTrain(&cfg, 20001, 1), ConfigError);
   EXPECT_THROW(ResizeTrain(nullptr, 1, 1), std::invalid_argument);
 }
 
