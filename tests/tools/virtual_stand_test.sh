@@ -113,7 +113,7 @@ nominal=$(((99 + late_once) * 20000))
 echo "[measured] 99 intervals: span $span_us us (nominal $nominal, $late_once late ticks skipped), max |interval - 20 ms| $max_dev_us us, $within5 of 99 within 5 ms"
 # Bounds are loose on purpose (CI machines are loaded; timing targets live in benchmarks and
 # tools/timing-run): the absolute schedule must not drift by more than one period over 100
-# frames, and no interval may exceed 3 periods.
+# frames (ticks it skipped after a stall are counted in the nominal span).
 [ "$span_us" -ge $((nominal - 20000)) ] && [ "$span_us" -le $((nominal + 20000)) ] &&
   pass "span of 100 frames $((nominal / 1000)) +- 20 ms (absolute schedule, no drift)" ||
   fail "span $span_us us, expected $nominal +- 20000"
