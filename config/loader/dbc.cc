@@ -9,6 +9,8 @@
 #include <sstream>
 #include <system_error>
 
+#include "config/loader/quantity.h"
+
 namespace brake_hil::config {
 namespace {
 
@@ -597,19 +599,7 @@ DbcDatabase ParseDbc(std::string_view text, const std::string& file) {
   return parser.Run();
 }
 
-DbcDatabase LoadDbc(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    throw ConfigError(
-        path, "(file)",
-        std::string("cannot read file: ") + (err != 0 ? std::strerror(err) : "open failed"));
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw ConfigError(path, "(file)", "cannot read file: read error");
-  return ParseDbc(ss.str(), path);
-}
+DbcDatabase LoadDbc(const std::string& path) { return ParseDbc(ReadConfigFile(path), path); }
 
 std::uint64_t SignalBitMask(const DbcSignal& signal) noexcept {
   if (signal.little_endian) return LowMask(signal.length) << signal.start_bit;

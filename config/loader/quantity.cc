@@ -239,7 +239,7 @@ int ParseIntegerText(std::string_view text, const std::string& file, const std::
   return static_cast<int>(v);
 }
 
-YAML::Node LoadYamlFile(const std::string& path) {
+std::string ReadConfigFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     const int err = errno;
@@ -250,7 +250,11 @@ YAML::Node LoadYamlFile(const std::string& path) {
   std::ostringstream ss;
   ss << in.rdbuf();
   if (in.bad()) throw ConfigError(path, "(file)", "cannot read file: read error");
-  const std::string text = ss.str();
+  return ss.str();
+}
+
+YAML::Node LoadYamlFile(const std::string& path) {
+  const std::string text = ReadConfigFile(path);
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {

@@ -56,6 +56,8 @@ std::string FormatNumber(double v);
 /// Reads the whole file and parses it as YAML. Throws ConfigError(path, "(file)", ...) if the
 /// file cannot be read and ConfigError(path, "(yaml)", "malformed YAML at line L, column C: ...")
 /// if it does not parse.
+/// The whole file as text; throws ConfigError(path, "(file)", why) if it cannot be read.
+std::string ReadConfigFile(const std::string& path);
 YAML::Node LoadYamlFile(const std::string& path);
 
 /// Strict view of one YAML map at a dotted key path ("" for the document root).

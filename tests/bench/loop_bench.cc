@@ -38,6 +38,7 @@
 #include "rt/loop/hil_loop.h"
 #include "rt/loop/spsc_ring.h"
 #include "rt/loop/stand_supervisor.h"
+#include "tests/bench/warm_up.h"
 
 #ifndef BRAKE_HIL_SOURCE_DIR
 #error "BRAKE_HIL_SOURCE_DIR must be defined by the build"
@@ -80,20 +81,8 @@ const ActiveTrain& GetActiveTrain(int cars) {
   a.train = cfg::LoadTrain(kTrain);
   cfg::ResizeTrain(&a.train, cars, a.train.elements_per_car);
   auto system = std::make_unique<models::AirBrakeSystem>(a.train.air_brake);
-  system->SetCharged();
-  system->set_handle({models::HandlePosition::kFullService, 0.0});
-  const int rear = system->num_cars() - 1;
-  while (system->time_s() < kMinWarmupS ||
-         system->car_discrete(rear).mode == models::CcuMode::kRelease) {
-    if (system->time_s() >= kMaxWarmupS) {
-      a.error = "the rear car never applied during the warm-up";
-      return a;
-    }
-    if (system->Step() != models::StepStatus::kOk) {
-      a.error = "non-finite state during the warm-up";
-      return a;
-    }
-  }
+  a.error = brake_hil::bench::WarmUpFullService(system.get(), kMinWarmupS, kMaxWarmupS);
+  if (!a.error.empty()) return a;
   a.start_s = system->time_s();
   a.system = std::move(system);
   return a;
