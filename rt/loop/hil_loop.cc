@@ -147,7 +147,7 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
   const std::int64_t wall0 = clock_->NowNs();
   const std::int64_t cpu0 = clock_->ThreadCpuNs();
   const std::int64_t utime = clock_->WallUtime();
-  const std::int64_t supervise_ns = can_->frames_on_loop_clock() ? loop_ns : wall0;
+  const bool on_loop_clock = can_->frames_on_loop_clock();
 
   // 1. Drain CAN (bounded) into the supervisor.
   int n_events = 0;
@@ -156,9 +156,12 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
     if (n < 0) n = 0;
     if (n > kFramesPerRead) n = kFramesPerRead;
     frames_read_ += n;
+    // A device frame counts as heard when this read returned it (read after the read: a frame
+    // that arrived while the tick was preempted before it must not be dated earlier).
+    const std::int64_t heard_ns = on_loop_clock ? loop_ns : (n > 0 ? clock_->NowNs() : wall0);
     for (int i = 0; i < n; ++i) {
       drivers::CommandEvent* ev = n_events < kMaxEventsPerTick ? &events_[n_events] : nullptr;
-      if (supervisor_->Process(frames_[i], supervise_ns, ev)) {
+      if (supervisor_->Process(frames_[i], heard_ns, ev)) {
         if (ev != nullptr)
           ++n_events;
         else
@@ -168,7 +171,7 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
     if (n < kFramesPerRead) break;
     if (r == kMaxReadsPerTick - 1) ++drain_limit_hits_;
   }
-  supervisor_->Update(supervise_ns);
+  supervisor_->Update(on_loop_clock ? loop_ns : clock_->NowNs());
 
   // 2. Inputs to the model.
   system_->set_handle(supervisor_->applied());
