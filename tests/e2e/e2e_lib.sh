@@ -100,32 +100,65 @@ sleep_s() { read -r -t "$1" -u "$e2e_sleep_fd" || true; }
 # 1000 Hz valve channel, so datagrams were lost (65 % in a trial). In the UML guest (its own
 # kernel: this changes nothing on the host) raise the cap and ask for 16 MiB. In a native
 # network namespace net.core.rmem_max is the host's, so it is left alone there.
+# The loop's catch-up after a stall makes bursts of hundreds of messages at once: loopback
+# queues them on the per-CPU backlog (net.core.netdev_max_backlog, 1000 packets), which
+# overflowed in a trial (a third of the 1000 Hz valve messages lost); raise that too.
+# stand_prio: the command prefix for the stand processes. A real stand is its own device;
+# here it shares the guest's one CPU with brake-hil catching up after a stall, and went
+# unscheduled for over a second in a trial (a stand timeout that is the test bench's). In the
+# UML guest it runs SCHED_FIFO (it needs little CPU: a frame every 20 ms). brake-hil itself
+# stays under the normal scheduler: with --rt-priority in the guest its catch-up starved every
+# other process (tried: 48000 LCM datagrams and 5300 ring entries dropped, the stand delayed
+# by 44 s).
+stand_prio=()
 if grep -q 'User Mode Linux' /proc/cpuinfo 2>/dev/null && [ "$(id -u)" = 0 ]; then
+  chrt -f 10 true 2>/dev/null && stand_prio=(chrt -f 10)
+  sysctl -q -w net.core.netdev_max_backlog=100000 >/dev/null 2>&1
   sysctl -q -w net.core.rmem_max=16777216 >/dev/null 2>&1 &&
     lcm_rx_url="$lcm_url&recv_buf_size=16777216"
 fi
 
 # CRC-8 SAE J1850 (poly 0x1D, init 0xFF, xorout 0xFF) over hex bytes given as arguments;
 # an implementation independent of drivers/can (checked on "123456789" = 0x4B below).
-crc8() {
-  local crc=255 b i
+# crc8_v sets $crc (no subshell: a fork costs tens of ms under UML); crc8 prints it.
+crc8_v() {
+  local b i
+  crc=255
   for b in "$@"; do
     crc=$((crc ^ 16#$b))
     for i in 1 2 3 4 5 6 7 8; do
       if ((crc & 128)); then crc=$((((crc << 1) ^ 0x1D) & 255)); else crc=$(((crc << 1) & 255)); fi
     done
   done
-  echo $((crc ^ 255))
+  crc=$((crc ^ 255))
 }
-[ "$(crc8 31 32 33 34 35 36 37 38 39)" = 75 ] || fail "test CRC-8 J1850 check value is not 0x4B"
+crc8() {
+  crc8_v "$@"
+  echo "$crc"
+}
+crc8_v 31 32 33 34 35 36 37 38 39
+[ "$crc" = 75 ] || fail "test CRC-8 J1850 check value is not 0x4B"
 
-# command_frame HANDLE COUNTER [SERVICE_RAW]: a STAND_COMMAND for cansend, layout from
-# config/can/brake-stand.dbc: byte0 handle, byte1 service zone (0.5 %/bit), byte2
-# independent, byte3 flags, bytes 4-5 zero, byte6 alive counter (low nibble), byte7 CRC-8.
+# hex8_v B0 .. B6: sets $hex8 to the 8 data bytes (hex) with the CRC appended.
+hex8_v() {
+  crc8_v "$@"
+  printf -v hex8 '%s%s%s%s%s%s%s%02X' "$@" "$crc"
+}
+# command_frame_v HANDLE COUNTER [SERVICE_RAW]: sets $frame to a STAND_COMMAND for
+# cansend/canplayer, layout from config/can/brake-stand.dbc: byte0 handle, byte1 service zone
+# (0.5 %/bit), byte2 independent, byte3 flags, bytes 4-5 zero, byte6 alive counter (low
+# nibble), byte7 CRC-8. command_frame prints it.
+command_frame_v() {
+  local b0 b1 b6
+  printf -v b0 %02X "$1"
+  printf -v b1 %02X "${3:-0}"
+  printf -v b6 %02X $(($2 & 15))
+  hex8_v "$b0" "$b1" 00 00 00 00 "$b6"
+  frame="210#$hex8"
+}
 command_frame() {
-  local b
-  b=($(printf '%02X %02X 00 00 00 00 %02X' "$1" "${3:-0}" "$(($2 & 15))"))
-  printf '210#%s%s%s%s%s%s%s%02X' "${b[@]}" "$(crc8 "${b[@]}")"
+  command_frame_v "$@"
+  echo "$frame"
 }
 
 # start_candump NAME FILTER: candump -L of FILTER (candump syntax, e.g. vcan0,310:7FF) to
@@ -178,12 +211,29 @@ start_hil() {
   wait_for "$tmp/$name.out" '^brake-hil run: .*period' 30 ||
     fail "brake-hil run did not start: $(cat "$tmp/$name.out" "$tmp/$name.err")"
 }
-# stop_hil NAME: SIGTERM, checks exit status 0 and the exit summary.
+# wait_hil NAME: waits for brake-hil to end by itself (--duration: model time), checks exit
+# status 0 and the exit summary. stop_hil NAME: the same after a SIGTERM.
+wait_hil() {
+  wait "$hil_pid"
+  local rc=$?
+  [ $rc = 0 ] || fail "brake-hil run exited $rc: $(tail -n 5 "$tmp/$1.out") $(cat "$tmp/$1.err")"
+  grep -q '^  CAN: ' "$tmp/$1.out" || fail "brake-hil run printed no exit summary: $(tail -n 5 "$tmp/$1.out")"
+}
 stop_hil() {
   stop "$hil_pid" TERM
   local rc=$?
   [ $rc = 0 ] || fail "brake-hil run exited $rc on SIGTERM: $(tail -n 5 "$tmp/$1.out") $(cat "$tmp/$1.err")"
   grep -q '^  CAN: ' "$tmp/$1.out" || fail "brake-hil run printed no exit summary: $(tail -n 5 "$tmp/$1.out")"
+}
+
+# udp_drops: the guest kernel's UDP counters so far (/proc/net/snmp: datagrams sent,
+# delivered to sockets, dropped on receive): where LCM datagrams were lost.
+# Plus the backlog drops of /proc/net/softnet_stat (second column, hex, per CPU).
+udp_drops() {
+  awk '/^Udp:/ { if (h) { printf "UDP OutDatagrams %s, InDatagrams %s, InErrors %s, RcvbufErrors %s", $5, $2, $4, $6; exit } h = 1 }' /proc/net/snmp
+  local a b d=0
+  while read -r a b _; do d=$((d + 16#$b)); done </proc/net/softnet_stat
+  echo ", backlog drops $d"
 }
 
 # json FILE KEY: a number from brake-hil's --stats-json file.

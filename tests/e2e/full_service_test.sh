@@ -5,7 +5,7 @@
 # lcm-logger (its file read back with lcmlog-dump).
 #   (a) the stand is tools/virtual-stand playing tests/e2e/scenarios/full-service-short.yaml;
 #   (b) the stand is can-utils, with frames this script computes (alive counter sequence and
-#       CRC-8 from e2e_lib.sh, independent of drivers/can): released for 5 s, then full
+#       CRC-8 from e2e_lib.sh, independent of drivers/can): released for 4 s, then full
 #       service. canplayer sends them from one process every 20 ms; cansend would be one
 #       exec per frame, and an exec costs 30-260 ms under UML (measured), longer than the
 #       period and, on a loaded machine, close to the 500 ms stand timeout.
@@ -27,100 +27,136 @@ train=config/trains/freight-100.yaml
 # compared window. The physics compared does not depend on it (the model steps the same).
 hil_opts=(--train "$train" --max-catchup 1000)
 scenario=tests/e2e/scenarios/full-service-short.yaml
-t_event=4  # the scenario's full-service time, s
-# Window compared: 0.3 s of release before the application and 6 s of full service after it
-# (the stands command full service for 8 s after it; when they stop, brake-hil is stopped,
-# and its model time may lag the wall clock by up to a second after resyncs under UML).
+t_event=3  # the scenario's full-service time, s
+# Window compared: 0.3 s of release before the application and 5 s of full service after it.
+# brake-hil stops itself by model time (--duration), the stands keep commanding full service
+# until it has: under load the model can lag the wall clock by seconds (stalls beyond even
+# 1000 catch-up ticks resync), so a stand's wall-clock end would cut the window short.
 j_min=-300
-j_max=6000
+j_max=5000
 
 # --- simulate: the prediction (every step; only the first five columns are kept). -------
 phase "simulate"
 "$hil" simulate --train "$train" --scenario "$scenario" --out - --every 0.001 |
   cut -d, -f1-5 >"$tmp/sim.csv"
 [ "${PIPESTATUS[0]}" = 0 ] || fail "brake-hil simulate failed"
-[ "$(wc -l <"$tmp/sim.csv")" = 12002 ] || fail "simulate: $(wc -l <"$tmp/sim.csv") lines, expected 12002"
+[ "$(wc -l <"$tmp/sim.csv")" = 10002 ] || fail "simulate: $(wc -l <"$tmp/sim.csv") lines, expected 10002"
 
 # --- (a) virtual-stand playing the scenario. -----------------------------------------------
 phase "(a) virtual-stand"
 start_logger a
 start_probe a 120
-bg stand_a "$stand" --can vcan0 --scenario "$scenario"
+bg stand_a "${stand_prio[@]}" "$stand" --can vcan0 --scenario "$scenario" --duration 60
 stand_pid=$bg_pid
 wait_stand_frames 20 || fail "virtual-stand sent nothing within 20 s: $(cat "$tmp/stand_a.err")"
-start_hil hil_a "${hil_opts[@]}" --stats-json "$tmp/hil_a.json"
-wait "$stand_pid" || fail "virtual-stand exited $?: $(cat "$tmp/stand_a.out" "$tmp/stand_a.err")"
-stop_hil hil_a
+# The application reaches brake-hil before its model step 3000 (it starts after the stand):
+# 8.5 s of model time covers k_a + j_max.
+start_hil hil_a "${hil_opts[@]}" --duration 8.5 --stats-json "$tmp/hil_a.json"
+wait_hil hil_a
+stop "$stand_pid" INT || fail "virtual-stand exited $?: $(cat "$tmp/stand_a.out" "$tmp/stand_a.err")"
 sleep_s 0.3  # the last datagrams reach the subscribers
 stop "$probe_pid" INT || fail "lcm-probe exited $?: $(cat "$tmp/a.probe.err")"
 stop_logger
 measured "(a) brake-hil: $(grep -E '^  (overruns|CAN)' "$tmp/hil_a.out" | tr -s ' ' | tr '\n' ';')"
-phase "(a) analysis"
-"$py" "$e2e_dir/compare_sim.py" "(a) virtual-stand, lcm-probe" "$tmp/sim.csv" "$tmp/a.csv" \
-  "$t_event" 3 "$j_min" "$j_max" 20 || fail "(a) lcm-probe: the HIL does not follow simulate"
-check_decoder "$tmp/a.lcm"
-"$dump" "$tmp/a.lcm" >"$tmp/a.lcm.all.csv" || fail "lcmlog-dump $tmp/a.lcm failed"
-"$py" "$e2e_dir/compare_sim.py" "(a) virtual-stand, lcm-logger" "$tmp/sim.csv" \
-  "$tmp/a.lcm.all.csv" "$t_event" 3 "$j_min" "$j_max" 20 ||
-  fail "(a) lcm-logger file: the HIL does not follow simulate"
 
 # --- (b) can-utils with frames computed here. ------------------------------------------------
+phase "(b) canplayer"
 declare -a release full
 for c in $(seq 0 15); do
-  release[c]=$(command_frame 0 "$c")
-  full[c]=$(command_frame 3 "$c")
+  command_frame_v 0 "$c"
+  release[c]=$frame
+  command_frame_v 3 "$c"
+  full[c]=$frame
 done
-# 250 release frames (5 s), then 400 full-service frames (8 s), counter 0..15 cycling.
-t_b=5
-for i in $(seq 0 649); do
-  if [ "$i" -lt $((t_b * 50)) ]; then f=${release[i % 16]}; else f=${full[i % 16]}; fi
+# 200 release frames (4 s), then 2800 full-service frames (56 s; canplayer is stopped when
+# brake-hil is done: 9.5 s of model time, which under load takes longer), counter cycling.
+n_release=200
+n_frames=3000
+for ((i = 0; i < n_frames; i++)); do
+  if [ "$i" -lt $n_release ]; then f=${release[i % 16]}; else f=${full[i % 16]}; fi
   printf '(%d.%06d) vcan0 %s\n' $((i / 50)) $((i % 50 * 20000)) "$f"
 done >"$tmp/b.canplayer.log"
-phase "(b) canplayer"
 start_logger b
 start_probe b 120
 start_candump b_bus vcan0,210:7FF
-bg canplayer_b canplayer -I "$tmp/b.canplayer.log"
+bg canplayer_b "${stand_prio[@]}" canplayer -I "$tmp/b.canplayer.log"
 player_pid=$bg_pid
 wait_stand_frames 20 || fail "canplayer sent nothing within 20 s: $(cat "$tmp/canplayer_b.err")"
-start_hil hil_b "${hil_opts[@]}" --stats-json "$tmp/hil_b.json"
-wait "$player_pid" || fail "canplayer exited $?: $(cat "$tmp/canplayer_b.err")"
-stop_hil hil_b
+# The application reaches brake-hil before its model step 4000: 9.5 s covers k_a + j_max.
+start_hil hil_b "${hil_opts[@]}" --duration 9.5 --stats-json "$tmp/hil_b.json"
+wait_hil hil_b
+kill -0 "$player_pid" || fail "canplayer ended before brake-hil: $(cat "$tmp/canplayer_b.err")"
+stop "$player_pid" >/dev/null 2>&1
 sleep_s 0.3
 stop "$probe_pid" INT || fail "lcm-probe exited $?: $(cat "$tmp/b.probe.err")"
 stop_logger
 stop "$candump_pid" >/dev/null 2>&1
-# The frames on the bus are the ones computed here: every one decodes through the DBC with a
-# good CRC, and the alive counter steps by one.
-phase "(b) analysis"
+measured "(b) brake-hil: $(grep -E '^  (overruns|CAN)' "$tmp/hil_b.out" | tr -s ' ' | tr '\n' ';')"
+
+# --- Analysis. -------------------------------------------------------------------------------
+phase "analysis"
+# The frames on the bus are the ones computed here, in order: every one decodes through the
+# DBC with a good CRC, and the alive counter steps by one.
 grep ' 210#' "$tmp/b_bus.log" >"$tmp/b_bus.210"
 "$candecode" --dbc config/can/brake-stand.dbc <"$tmp/b_bus.210" >"$tmp/b_bus.decoded" ||
   fail "candecode rejected a frame this script computed: $(grep -v 'crc=ok' "$tmp/b_bus.decoded" | head -n 3)"
 n_bus=$(grep -c 'crc=ok' "$tmp/b_bus.decoded")
 period_b=$(awk '{ t = substr($1, 2, length($1) - 2) } NR == 1 { t0 = t } END { printf "%.2f", (t - t0) / (NR - 1) * 1000 }' "$tmp/b_bus.210")
-measured "(b) canplayer: $n_bus of 650 frames on the bus, mean period $period_b ms, all CRC ok"
-[ "$n_bus" = 650 ] || fail "(b) $n_bus frames on the bus, expected 650"
-measured "(b) brake-hil: $(grep -E '^  (overruns|CAN)' "$tmp/hil_b.out" | tr -s ' ' | tr '\n' ';')"
-"$py" "$e2e_dir/compare_sim.py" "(b) canplayer, lcm-probe" "$tmp/sim.csv" "$tmp/b.csv" \
-  "$t_event" 3 "$j_min" "$j_max" 20 || fail "(b) lcm-probe: the HIL does not follow simulate"
-check_decoder "$tmp/b.lcm"
-"$dump" "$tmp/b.lcm" >"$tmp/b.lcm.all.csv" || fail "lcmlog-dump $tmp/b.lcm failed"
-"$py" "$e2e_dir/compare_sim.py" "(b) canplayer, lcm-logger" "$tmp/sim.csv" \
-  "$tmp/b.lcm.all.csv" "$t_event" 3 "$j_min" "$j_max" 20 ||
-  fail "(b) lcm-logger file: the HIL does not follow simulate"
-
-# Neither run was penalised before its application (a stand timeout applies full service
-# too, and would have moved the application without a command).
+steps_ok=$(awk '{ c = substr($3, length($3) - 2, 1) } NR > 1 && c != sprintf("%X", (p + 1) % 16) { bad++ }
+  { p = index("0123456789ABCDEF", c) - 1 } END { print bad + 0 }' "$tmp/b_bus.210")
+measured "(b) canplayer: $n_bus frames on the bus (of the first $n_frames computed), mean period $period_b ms, all CRC ok, counter jumps: $steps_ok"
+[ "$n_bus" -ge 400 ] && [ "$steps_ok" = 0 ] || fail "(b) $n_bus frames on the bus, $steps_ok counter jumps"
 for r in a b; do
-  fields "$tmp/$r.lcm" valve | "$py" -c '
-import csv, sys
-cmds = [int(x) for x in sys.argv[1].split()]
-rows = list(csv.DictReader(sys.stdin))
-bad = [r["step"] for r in rows if r["penalty_active"] == "1" and int(r["step"]) <= min(cmds)]
-sys.exit("penalty before the application at steps %s" % bad[:5] if bad else 0)
-' "$(awk -F, '$3 == "BRAKE_HIL_COMMAND" && $10 == 3 { print $8 }' "$tmp/$r.lcm.all.csv")" ||
-    fail "($r) the stand timeout penalty was applied before the full-service command"
+  "$dump" "$tmp/$r.lcm" >"$tmp/$r.lcm.csv" || fail "lcmlog-dump $tmp/$r.lcm failed"
 done
-pass "(a) and (b): no penalty before the application"
+# One interpreter for all of it (each start costs ~0.5 s under UML).
+"$py" - "$e2e_dir" "$tmp" "$t_event" "$j_min" "$j_max" <<'EOF' || fail "see above"
+import sys
+sys.path.insert(0, sys.argv[1])
+import compare_sim, lcmlog_fields
+tmp = sys.argv[2]
+t_e, j_min, j_max = float(sys.argv[3]), int(sys.argv[4]), int(sys.argv[5])
+sim = compare_sim.LoadSim(tmp + "/sim.csv")
+failures = []
+for run, stand in (("a", "virtual-stand"), ("b", "canplayer")):
+    log = "%s/%s.lcm" % (tmp, run)
+    try:
+        n = lcmlog_fields.CheckAgainstDump(log, log + ".csv")
+        print("PASS: (%s) lcmlog_fields.py and lcmlog-dump agree on all %d valve events" % (run, n))
+    except AssertionError as e:
+        failures.append("(%s) lcmlog_fields.py disagrees with lcmlog-dump: %s" % (run, e))
+    k = []
+    for observer, path in (("lcm-probe", "%s/%s.csv" % (tmp, run)), ("lcm-logger", log + ".csv")):
+        k_a, f = compare_sim.Compare("(%s) %s, %s" % (run, stand, observer), sim,
+                                     compare_sim.LoadHil(path), t_e, 3, j_min, j_max, 20)
+        failures += f
+        k.append(k_a)
+    if k[0] != k[1]:
+        failures.append("(%s) lcm-probe and lcm-logger disagree on k_a: %s" % (run, k))
+    # No stand-timeout penalty before the application (it applies full service too, and would
+    # have moved the application without a command), once the stand is established: a penalty
+    # at start-up (the loop may start more than 500 ms before the first valid command) is
+    # correct behaviour, cleared by the stand's first release command; the compared window
+    # must begin after that.
+    if k[0] is not None:
+        rows = lcmlog_fields.Rows(log, "valve")
+        est = lcmlog_fields.Established(rows, lcmlog_fields.Rows(log, "command"))
+        if est is None or est["step"] > k[0] + j_min:
+            failures.append("(%s) the stand was not established before the compared window "
+                            "(established at step %s, window from %d)"
+                            % (run, est["step"] if est else None, k[0] + j_min))
+        else:
+            early = [r["step"] for r in rows
+                     if r["penalty_active"] and est["step"] <= r["step"] <= k[0]]
+            if early:
+                failures.append("(%s) penalty before the application, at steps %s"
+                                % (run, early[:5]))
+            else:
+                print("PASS: (%s) no penalty from the stand's establishment (step %d) to the "
+                      "application" % (run, est["step"]))
+for f in failures:
+    print("FAIL: " + f)
+sys.exit(1 if failures else 0)
+EOF
 phase "end"
 done_ok

@@ -113,6 +113,93 @@ def CheckAgainstDump(path, dump_csv):
     return len(v)
 
 
+def LongestStandSilence(path):
+    """(gap_s, after_step): the longest time between consecutive accepted stand frames (their
+    kernel receive times), to tell a stand starved of CPU by an overloaded sandbox (its frames
+    really stopped) from an emulator fault."""
+    t = sorted((r["frame_utime"], r["step"]) for r in Rows(path, "command"))
+    return max((((b[0] - a[0]) * 1e-6, a[1]) for a, b in zip(t, t[1:])), default=(0.0, None))
+
+
+def Established(valve, commands):
+    """The first valve message (a dict of Rows(.., "valve")) with penalty_active false at or
+    after the tick of the first accepted command, or None. A penalty before it is correct
+    behaviour at start-up: the stand timeout runs from the loop's start, the first frame only
+    sets the alive-counter reference, and in an overloaded sandbox the stand process can be
+    starved past 500 ms; the first accepted release/suppression command clears it. Checks for
+    "no penalty" look only from this message on."""
+    if not commands:
+        return None
+    u0 = min(c["utime"] for c in commands)
+    return next((v for v in sorted(valve, key=lambda r: r["step"])
+                 if v["utime"] >= u0 and not v["penalty_active"]), None)
+
+
+def PenaltyTiming(valve, last_cmd, late_max_s, period_s=1e-3):
+    """Checks the stand timeout in wall time after the last accepted command (`last_cmd`, a
+    Rows(.., "command") dict) on the first valve message with the penalty:
+      safety side (strict, minus 1 tick of quantisation): no earlier than 500 ms after the
+        last valid frame's kernel receive time (frame_utime): the stand really was silent;
+      late side: no later than 500 ms + 1 tick + the loop's worst wake-up lateness of the run
+        (`late_max_s`: a tick can run that late) after the accepting tick's wall stamp (utime).
+    Why the frame's receive time on the safety side and not the accepting tick's utime: the
+    tick stamps utime after its monotonic clock read and a CPU-clock syscall, so a thread
+    preempted in between (measured: 8-30 ms under UML) gets a utime later than the time the
+    supervisor measures from; the accepting tick's utime difference is printed as well.
+    The supervisor trips in the first tick whose monotonic time is >= 500 ms after the tick
+    that accepted the last frame; that tick's valve message is the first with penalty_active.
+    When LCM lost valve messages around the trip, the trip lies between the last message seen
+    without the penalty and the first seen with it; the check holds only if the whole bracket
+    decides it. Returns (ok, text, first_penalty_row)."""
+    lo, hi = 0.5 - period_s, 0.5 + period_s + late_max_s
+    u_a, f_a, k_a = last_cmd["utime"], last_cmd["frame_utime"], last_cmd["step"]
+    after = sorted((v for v in valve if v["step"] > k_a), key=lambda r: r["step"])
+    p1 = next((v for v in after if v["penalty_active"] and v["stand_timeout"]), None)
+    if p1 is None:
+        return False, "no valve message with penalty_active and stand_timeout after step %d" % (
+            k_a), None
+    prev = [v for v in after if v["step"] < p1["step"]]
+    prev = prev[-1] if prev else None
+    if prev is not None and prev["penalty_active"]:
+        return False, "penalty already active at step %d, before the timeout" % prev["step"], p1
+    u0 = prev["utime"] if prev is not None else u_a
+    s0 = prev["step"] if prev is not None else k_a
+    f1, f0 = (p1["utime"] - f_a) * 1e-6, (u0 - f_a) * 1e-6  # after the frame's arrival
+    d1, d0 = (p1["utime"] - u_a) * 1e-6, (u0 - u_a) * 1e-6  # after the accepting tick
+    exact = p1["step"] == s0 + 1
+    text = ("last accepted command at step %d; penalty first seen at step %d (%d steps later), "
+            "%.1f ms after the last valid frame's arrival (bound >= %.1f), %.1f ms after the "
+            "accepting tick's stamp (bound <= %.1f = 500 ms + 1 tick + late_max %.1f ms); last "
+            "seen without it: step %d, %.1f / %.1f ms (%s)"
+            % (k_a, p1["step"], p1["step"] - k_a, f1 * 1e3, lo * 1e3, d1 * 1e3, hi * 1e3,
+               late_max_s * 1e3, s0, f0 * 1e3, d0 * 1e3,
+               "consecutive ticks: exact" if exact else "%d valve messages lost in between"
+               % (p1["step"] - s0 - 1)))
+    if exact:
+        if f1 < lo:
+            return False, text + ": EARLY", p1
+        if d1 > hi:
+            return False, text + ": LATE", p1
+        return True, text, p1
+    # The trip happened in a tick after `prev` and at or before `p1`.
+    if f1 < lo:
+        return False, text + ": EARLY", p1
+    if d0 > hi:
+        return False, text + ": LATE", p1
+    if f0 < lo or d1 > hi:
+        return False, text + ": UNDECIDED (valve messages lost around the trip)", p1
+    return True, text, p1
+
+
+def CounterAt(stats, utime, key, after=False):
+    """A cumulative counter of BRAKE_HIL_STATS: the value in the last message at or before
+    `utime` (after=False, default 0 when none) or in the first one at or after it (after=True,
+    None when none)."""
+    if after:
+        return next((s[key] for s in stats if s["utime"] >= utime), None)
+    return ([s[key] for s in stats if s["utime"] <= utime] or [0])[-1]
+
+
 def main():
     if len(sys.argv) != 3 or sys.argv[2] not in CHANNELS:
         raise SystemExit("usage: lcmlog_fields.py LOG valve|stats|command")

@@ -5,36 +5,51 @@
 # PenaltyActive and StandTimeout; a full_service command later does not clear the latch, a
 # release command does.
 #
-# Why steps: the supervisor compares each tick's *scheduled* time with the last accepted
-# frame's tick, and catch-up ticks keep the model locked to that grid, so the timeout is
-# exactly 500 ticks after the last accepted command whatever the wake-up lateness. Only a
-# resync (lateness beyond --max-catchup ticks: the grid jumps, the skipped steps are never
-# run) breaks the lock; the test reads the loop's resync counter (BRAKE_HIL_STATS) over the
-# window and relaxes the check only then.
+# Timing in wall time: for a device source (SocketCAN) the supervisor measures the 500 ms on
+# the tick's monotonic time (rt/loop/hil_loop.cc Tick()), not on the schedule: frames arrive
+# in real time. Steps match only when the loop keeps up; under UML load it catches up or
+# resyncs, so the bounds are checked on wall stamps (lcmlog_fields.PenaltyTiming): never
+# before 500 ms - 1 tick after the last valid frame's kernel receive time (the safety side:
+# the stand really was silent), no later than 500 ms + 1 tick + the run's worst wake-up
+# lateness (--stats-json late_max_s) after the accepting tick's stamp. The step difference
+# is printed as well. A start-up penalty (the loop starts before a valid command arrives
+# within 500 ms) is correct and ignored: the first stand's release clears it.
 #
 # Run by ctest inside tools/vcan-sandbox:
 #   penalty_test.sh BRAKE_HIL VIRTUAL_STAND LCM_PROBE LCMLOG_DUMP CANDECODE
 source "$(dirname "${BASH_SOURCE[0]}")/e2e_lib.sh" penalty "$@"
 
 # 20 cars: the penalty is the loop's and the valve's business, not the train's; a shorter
-# train keeps the tick cheap on the sandbox's single CPU.
+# train keeps the tick cheap on the sandbox's single CPU. --valve-hz 1000: every step's
+# valve message, so the penalty's first step is seen. --max-catchup 1000: UML stalls for
+# tens of ms at times, beyond the default 10 catch-up ticks; catching up instead of
+# resyncing keeps model time close to wall time (the ER check below is in model steps).
 cars=20
 
 start_logger run
-start_candump status vcan0,311:7FF
+start_candump status vcan0,311:7FF,210:7FF
 # The first stand: release, silent after 4 s (it keeps running, listening, to 60 s).
-bg stand1 "$stand" --can vcan0 --once release --duration 60 --silent-after 4
+bg stand1 "${stand_prio[@]}" "$stand" --can vcan0 --once release --duration 60 --silent-after 4
 stand1_pid=$bg_pid
+t_stand1=$SECONDS
 wait_stand_frames 20 || fail "virtual-stand sent nothing within 20 s: $(cat "$tmp/stand1.err")"
-start_hil hil --cars $cars --valve-hz 1000 --stats-json "$tmp/hil.json"
-wait_for "$tmp/hil.out" 'PENALTY' 20 || fail "no penalty within 20 s: $(tail -n 3 "$tmp/hil.out")"
+start_hil hil --cars $cars --valve-hz 1000 --max-catchup 1000 --stats-json "$tmp/hil.json"
+# The penalty after the first stand's silence (4 s after it started): a status line printed
+# after that (a start-up penalty, cleared by the stand's release, is printed before).
+while ((SECONDS < t_stand1 + 5)); do sleep_s 0.2; done
+n_lines=$(wc -l <"$tmp/hil.out")
+for ((i = 0; i < 200; i++)); do
+  tail -n +$((n_lines + 1)) "$tmp/hil.out" | grep -q PENALTY && break
+  sleep_s 0.1
+done
+((i < 200)) || fail "no penalty within 20 s of the silence: $(tail -n 3 "$tmp/hil.out")"
 sleep_s 1
 # A full_service command must not clear the latch...
-"$stand" --can vcan0 --once full_service --count 50 >"$tmp/stand2.out" 2>&1 ||
+"${stand_prio[@]}" "$stand" --can vcan0 --once full_service --count 50 >"$tmp/stand2.out" 2>&1 ||
   fail "virtual-stand --once full_service: $(cat "$tmp/stand2.out")"
 sleep_s 0.2
 # ...a release command must.
-"$stand" --can vcan0 --once release --count 50 >"$tmp/stand3.out" 2>&1 ||
+"${stand_prio[@]}" "$stand" --can vcan0 --once release --count 50 >"$tmp/stand3.out" 2>&1 ||
   fail "virtual-stand --once release: $(cat "$tmp/stand3.out")"
 # The stand falls silent again after these 50 frames: a second penalty 500 ms later.
 sleep_s 1.5
@@ -44,19 +59,23 @@ stop_logger
 stop "$candump_pid" >/dev/null 2>&1
 stop "$stand1_pid" INT >/dev/null 2>&1
 
-check_decoder "$tmp/run.lcm"
-fields "$tmp/run.lcm" command >"$tmp/command.csv"
-fields "$tmp/run.lcm" stats >"$tmp/stats.csv"
-cp "$tmp/run.lcm.valve.csv" "$tmp/valve.csv"
+"$dump" "$tmp/run.lcm" >"$tmp/run.lcm.csv" || fail "lcmlog-dump $tmp/run.lcm failed"
+measured "LCM receive: $(udp_drops)"
 measured "brake-hil: $(grep -E '^  (overruns|CAN|stand)' "$tmp/hil.out" | tr -s ' ' | tr '\n' ';')"
 
-"$py" - "$tmp" <<'EOF' || fail "penalty timeline (above)"
-import csv, sys
-tmp = sys.argv[1]
-rd = lambda n: list(csv.DictReader(open("%s/%s.csv" % (tmp, n))))
-valve = {int(r["step"]): r for r in rd("valve")}
-cmds = sorted((int(r["step"]), int(r["handle"])) for r in rd("command"))
-stats = rd("stats")
+"$py" - "$e2e_dir" "$tmp" "$(json "$tmp/hil.json" can_accepted)" \
+  "$(json "$tmp/hil.json" late_max_s)" "$(json "$tmp/hil.json" stand_timeouts)" \
+  "$(json "$tmp/hil.json" penalties)" <<'EOF' || fail "penalty timeline (above)"
+import sys
+sys.path.insert(0, sys.argv[1])
+import lcmlog_fields as lf
+tmp = sys.argv[2]
+log = tmp + "/run.lcm"
+n = lf.CheckAgainstDump(log, log + ".csv")
+print("PASS: lcmlog_fields.py and lcmlog-dump agree on all %d valve events" % n)
+valve = {r["step"]: r for r in lf.Rows(log, "valve")}
+cmds = sorted((r["step"], r["handle"]) for r in lf.Rows(log, "command"))
+stats = lf.Rows(log, "stats")
 bad = []
 def check(ok, what):
     print(("PASS: " if ok else "FAIL: ") + what)
@@ -71,81 +90,104 @@ if not stand1 or not stand3:
     sys.exit("FAIL: accepted release commands: %d before, %d after the full_service stand"
              % (len(stand1), len(stand3)))
 k_last = stand1[-1]
-check(k_last - stand1[0] >= 500, "the first stand was accepted for %d steps before its silence "
-      "(>= 500: brake-hil ran in release before the penalty)" % (k_last - stand1[0]))
+c_last = max((c for c in lf.Rows(log, "command") if c["step"] == k_last and c["handle"] == 0),
+             key=lambda c: c["frame_utime"])
+span = (c_last["utime"] - min(c["utime"] for c in lf.Rows(log, "command"))) * 1e-6
+check(span >= 1.0, "the first stand was accepted for %.2f s before its silence (>= 1 s: "
+      "brake-hil ran in release before the penalty)" % span)
+# The last accepted command must be the true last one (LCM loses messages under load; the
+# timeout's start would then be unknown): the first stand's last frame on the bus (candump,
+# kernel receive time) is the frame of the last BRAKE_HIL_COMMAND seen before the silence.
+bus = []
+for line in open(tmp + "/status.log"):
+    ts, _, frame = line.split()
+    if frame.startswith("210#"):
+        bus.append((round(float(ts.strip("()")) * 1e6), frame[4:6]))
+t_fs = min((t for t, h in bus if h == "03"), default=None)
+stand1_bus = [t for t, h in bus if h == "00" and (t_fs is None or t < t_fs)]
+n_cmd, n_acc = len(cmds), int(sys.argv[3])
+print("[measured] %d of %d accepted commands received over LCM; the first stand's last frame "
+      "on the bus at %s us, the last command's frame at %d us"
+      % (n_cmd, n_acc, stand1_bus[-1] if stand1_bus else None, c_last["frame_utime"]))
+if not stand1_bus or abs(stand1_bus[-1] - c_last["frame_utime"]) > 1000:
+    sys.exit("FAIL: UNDECIDED: the BRAKE_HIL_COMMAND of the first stand's last frame was lost "
+             "over LCM (or candump missed frames): the timeout's start is unknown")
+late_max = float(sys.argv[4])
 
-# 1. Timeout: the first valve message with penalty_active and stand_timeout after k_last.
-# The supervisor trips in the tick of step k_last + 500 (500 ms of scheduled ticks after the
-# one that accepted the last frame); that step's valve message is labelled k_last + 501 (a
-# valve message carries the step count after the step). 500 ms +- 1 tick: 500..502.
-p1 = next((s for s in sorted(valve) if s > k_last and valve[s]["penalty_active"] == "1"
-           and valve[s]["stand_timeout"] == "1"), None)
-if p1 is None:
-    sys.exit("FAIL: no valve message with penalty_active and stand_timeout after step %d" % k_last)
-missing = [s for s in range(k_last + 1, p1) if s not in valve]
-before = [s["resyncs"] for s in stats if int(s["ticks"]) <= k_last]
-after = [s["resyncs"] for s in stats if int(s["ticks"]) >= p1]
-r0 = int(before[-1]) if before else 0
-r1 = int(after[0]) if after else None
-d = p1 - k_last
-print("[measured] last accepted command at step %d, first penalty valve message at step %d: "
-      "%d steps (%d valve messages missing in between); resyncs %s -> %s over the window"
-      % (k_last, p1, d, len(missing), r0, r1))
-if r1 is not None and r1 == r0:
-    check(500 <= d <= 502 and not missing,
-          "penalty %d steps after the last accepted command (expected 501 = 500 ms + the valve "
-          "message's one-step label offset, +- 1 tick), every step seen" % d)
-else:
-    # A resync skipped grid ticks (never stepped): fewer steps for the same 500 ms.
-    check(0 < d <= 502, "RELAXED (resync %s -> %s in the window): penalty %d steps after the "
-          "last accepted command, expected at most 502" % (r0, r1, d))
-check(valve[p1]["handle"] == "3", "the penalty applies full service (handle %s)"
+# 1. Timeout, in wall time (see the header).
+ok, text, p1row = lf.PenaltyTiming(list(valve.values()), c_last, late_max)
+print("[measured] " + text)
+check(ok, "penalty 500 ms after the last accepted command in wall time (bounds above)")
+if p1row is None:
+    sys.exit(1)
+p1 = p1row["step"]
+check(valve[p1]["handle"] == 3, "the penalty applies full service (handle %s)"
       % valve[p1]["handle"])
 
 # 2. The ER falls: 1 s of full service. brake-hil simulate (100 cars, full service from
 # charge) drops the ER by 27 kPa in the first second; that drop is the 26C's ER exhaust, set
-# by the valve, not the train length (measured on 20 cars too); half of it is the bound.
-er0 = float(valve[p1]["er_kpag"])
+# by the valve, not the train length (the same 3.9 psi on 20 cars, measured with --can
+# virtual); half of it is the bound.
+er0 = valve[p1]["er_kpag"]
 s1 = min((s for s in valve if s >= p1 + 1000), default=None)
-er1 = float(valve[s1]["er_kpag"]) if s1 is not None else None
+er1 = valve[s1]["er_kpag"] if s1 is not None else None
 pen = [valve[s] for s in sorted(valve) if p1 <= s <= p1 + 1000]
 print("[measured] ER %.3f kPa at the penalty, %s kPa %s steps later"
       % (er0, "%.3f" % er1 if er1 is not None else "-", (s1 - p1) if s1 else "-"))
 check(er1 is not None and er0 - er1 >= 13.5 and
-      all(v["handle"] == "3" and v["penalty_active"] == "1" for v in pen),
+      all(v["handle"] == 3 and v["penalty_active"] for v in pen),
       "the ER falls >= 13.5 kPa in 1 s of penalty, handle full_service throughout")
 
 # 3. A full_service command does not clear the latch (the timeout flag, yes: frames flow).
 fs = [valve[s] for s in sorted(valve) if full[0] < s <= full[-1] + 1]
-check(len(fs) > 0 and all(v["penalty_active"] == "1" for v in fs),
+check(len(fs) > 0 and all(v["penalty_active"] for v in fs),
       "penalty stays latched through %d accepted full_service commands (steps %d..%d)"
       % (len(full), full[0], full[-1]))
-check(all(v["stand_timeout"] == "0" for v in fs),
+check(all(not v["stand_timeout"] for v in fs),
       "stand_timeout clears while full_service frames are accepted")
-# 4. The first release command afterwards clears it, at once.
+# 4. The first release command afterwards clears it, at once. LCM may lose that command's
+# message, so the valve messages tell: the last one with the penalty and the first one
+# without it after the full_service stand are at most 20 steps apart (the valve's own
+# losses), and the first one without it already carries the stand's release (stand_handle 0,
+# applied handle 0) while the last one with it does not.
 k_r = stand3[0]
-v_r = valve.get(k_r + 1)
-check(v_r is not None and v_r["penalty_active"] == "0" and v_r["handle"] == "0" and
-      valve.get(k_r, {}).get("penalty_active") == "1",
-      "the first accepted release command (step %d) clears the penalty at step %d"
-      % (k_r, k_r + 1))
-print("[measured] penalty latched %d steps until the release command at step %d"
-      % (k_r + 1 - p1, k_r))
+first_off = valve[min((s for s in valve if s > full[-1] and not valve[s]["penalty_active"]),
+                     default=max(valve))]
+last_on = valve[max(s for s in valve if s < first_off["step"])]
+check(last_on["penalty_active"] == 1 and first_off["penalty_active"] == 0 and
+      first_off["handle"] == 0 and
+      first_off["stand_handle"] == 0 and last_on["stand_handle"] != 0 and
+      first_off["step"] - last_on["step"] <= 20 and first_off["step"] <= k_r + 1,
+      "the first accepted release command clears the penalty (still on at step %d with stand "
+      "handle %d, off at step %d with stand handle %d; first release command seen at step %d)"
+      % (last_on["step"], last_on["stand_handle"], first_off["step"], first_off["stand_handle"],
+         k_r))
+print("[measured] penalty latched %d steps until the release command"
+      % (first_off["step"] - p1))
 # 5. Silence again after the third stand: a second penalty.
-p2 = next((s for s in sorted(valve) if s > stand3[-1] and valve[s]["penalty_active"] == "1"),
-          None)
+p2 = next((s for s in sorted(valve) if s > stand3[-1] and valve[s]["penalty_active"]), None)
 check(p2 is not None, "second silence: penalty again at step %s (%s steps after the last "
       "command)" % (p2, p2 - stand3[-1] if p2 else "-"))
+# Counters: timeouts at the first silence, after the full_service stand (the latch is still
+# on: no new penalty) and after the release stand (a new penalty); plus the start-up ones
+# seen in the valve messages before the first silence (correct behaviour, see the header).
+def Edges(key):
+    n, on = 0, False
+    for s in sorted(valve):
+        if valve[s]["utime"] > c_last["utime"]:
+            break
+        n += valve[s][key] and not on
+        on = bool(valve[s][key])
+    return n
+pre_to, pre_pe = Edges("stand_timeout"), Edges("penalty_active")
+to, pe = int(sys.argv[5]), int(sys.argv[6])
+print("[measured] stats-json: stand_timeouts %d, penalties %d (before the first silence: %d, %d)"
+      % (to, pe, pre_to, pre_pe))
+check(to == 3 + pre_to and pe == 2 + pre_pe, "stand_timeouts %d (expected 3 + %d), penalties %d "
+      "(expected 2 + %d)" % (to, pre_to, pe, pre_pe))
 sys.exit(1 if bad else 0)
 EOF
 pass "penalty timeline in the valve messages"
-
-# Counters: timeouts at the first silence, after the full_service stand (the latch is still
-# on: no new penalty) and after the release stand (a new penalty).
-to=$(json "$tmp/hil.json" stand_timeouts)
-pe=$(json "$tmp/hil.json" penalties)
-measured "stats-json: stand_timeouts $to, penalties $pe"
-[ "$to" = 3 ] && [ "$pe" = 2 ] || fail "stand_timeouts $to (expected 3), penalties $pe (expected 2)"
 
 # The status frames: decoded through the DBC, CRC ok; PenaltyActive and StandTimeout while
 # the penalty holds.
@@ -160,9 +202,9 @@ measured "status frames: $n, with PenaltyActive and StandTimeout: $both, with ne
 # at the 50 ms status period that is >= 20 frames; 10 allows for status-line polling slack.
 [ "$both" -ge 10 ] && [ "$none" -ge 10 ] ||
   fail "status frames: expected >= 10 with both flags and >= 10 with neither"
-# Order: the first frame with both flags comes after frames with neither.
-first_both=$(grep -n 'PenaltyActive=1(Active) StandTimeout=1' "$tmp/status.decoded" | head -n 1 | cut -d: -f1)
-[ "$(head -n $((first_both - 1)) "$tmp/status.decoded" | grep -c 'PenaltyActive=0(Inactive) StandTimeout=0')" -ge 1 ] ||
-  fail "status: the penalty is shown from the first frame on"
+# Order: a frame with both flags after a frame with neither (a start-up penalty may show in
+# the first frames: correct behaviour, see the header).
+awk '/PenaltyActive=0\(Inactive\) StandTimeout=0/ { n = 1 } n && /PenaltyActive=1\(Active\) StandTimeout=1/ { f = 1 }
+  END { exit !f }' "$tmp/status.decoded" || fail "status: no frame with the penalty after a frame without it"
 pass "status frames 0x311 show PenaltyActive and StandTimeout during the penalty, CRC ok on all $n"
 done_ok
