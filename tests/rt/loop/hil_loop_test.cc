@@ -362,6 +362,29 @@ TEST(HilLoopTest, ASilenceAfterAResyncStillTimesOut) {
   EXPECT_EQ(timeout_at_ns - rig.supervisor.last_valid_ns(), 500 * kMs);
 }
 
+// A device frame that arrives while the tick is preempted before its CAN read counts as heard
+// when the read returns it, not at the tick's start (else the timeout could trip early by the
+// preemption: e2e_bad_frames saw a penalty 476 ms after the last frame).
+TEST(HilLoopTest, ADeviceFrameIsHeardWhenTheReadReturnsIt) {
+  Rig rig({});
+  // Two frames (the first only sets the counter reference) at 0 and 20 ms after the start.
+  QueueingSource source(Frames(0, 20, 0,
+                               [](double) -> Handle {
+                                 return {can::kHandleRelease, 0.0};
+                               }),
+                        &rig.clock);
+  HilLoop loop(&rig.system, &source, &rig.clock, &rig.supervisor,
+               HilLoopRings{&rig.valve, &rig.train, &rig.commands, &rig.stats}, rig.options);
+  loop.Start();
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(loop.RunOnce());  // frame 0 heard at 0 ms
+  // The tick at 10 ms is preempted for 30 ms right after it starts (the first ThreadCpuNs
+  // call advances the clock): the 20 ms frame arrives meanwhile and is read at 40 ms.
+  rig.clock.ScriptThreadCpu({30 * kMs, 0}, /*advance_now=*/true);
+  ASSERT_TRUE(loop.RunOnce());
+  ASSERT_EQ(rig.supervisor.counters().accepted, 1);
+  EXPECT_EQ(rig.supervisor.last_valid_ns() - kStartNs, 40 * kMs);
+}
+
 TEST(HilLoopTest, MaxTicksStopsExactlyEvenInTheMiddleOfACatchUp) {
   HilLoopOptions opt;
   opt.max_ticks = 7;
