@@ -296,18 +296,29 @@ class QueueingSource final : public can::CanSource {
   can::CanRxCounters counters_{};
 };
 
+// A Rig whose loop reads a QueueingSource of release frames every 20 ms from 0 to `to_ms`.
+struct QueueingRig {
+  explicit QueueingRig(std::int64_t to_ms)
+      : rig({}),
+        source(Frames(0, to_ms, 0,
+                      [](double) -> Handle {
+                        return {can::kHandleRelease, 0.0};
+                      }),
+               &rig.clock),
+        loop(&rig.system, &source, &rig.clock, &rig.supervisor,
+             HilLoopRings{&rig.valve, &rig.train, &rig.commands, &rig.stats}, rig.options) {}
+  Rig rig;
+  QueueingSource source;
+  HilLoop loop;
+};
+
 // A stall long enough for a resync (800 ms > the 10-tick catch-up bound) while the stand keeps
 // sending: the frames queued during the stall arrive in the first tick after it, and the
 // skipped time is not stand silence: no stand timeout, no penalty.
 TEST(HilLoopTest, AResyncAfterAStallIsNotAStandTimeout) {
-  Rig rig({});
-  QueueingSource source(Frames(0, 5000, 0,
-                               [](double) -> Handle {
-                                 return {can::kHandleRelease, 0.0};
-                               }),
-                        &rig.clock);
-  HilLoop loop(&rig.system, &source, &rig.clock, &rig.supervisor,
-               HilLoopRings{&rig.valve, &rig.train, &rig.commands, &rig.stats}, rig.options);
+  QueueingRig q(5000);
+  Rig& rig = q.rig;
+  HilLoop& loop = q.loop;
   auto drain = [&] {
     while (rig.valve.TryFront() != nullptr) rig.valve.Pop();
     while (rig.train.TryFront() != nullptr) rig.train.Pop();
@@ -338,14 +349,9 @@ TEST(HilLoopTest, AResyncAfterAStallIsNotAStandTimeout) {
 // A real silence after a resync still times out: 500 ms of real time after the last frame
 // was drained (which, after a stall, is when the loop could first see it).
 TEST(HilLoopTest, ASilenceAfterAResyncStillTimesOut) {
-  Rig rig({});
-  QueueingSource source(Frames(0, 1000, 0,
-                               [](double) -> Handle {
-                                 return {can::kHandleRelease, 0.0};
-                               }),
-                        &rig.clock);
-  HilLoop loop(&rig.system, &source, &rig.clock, &rig.supervisor,
-               HilLoopRings{&rig.valve, &rig.train, &rig.commands, &rig.stats}, rig.options);
+  QueueingRig q(1000);
+  Rig& rig = q.rig;
+  HilLoop& loop = q.loop;
   loop.Start();
   for (int i = 0; i < 900; ++i) ASSERT_TRUE(loop.RunOnce());
   rig.clock.AdvanceNs(loop.next_tick_ns() - rig.clock.NowNs() + 300 * kMs);  // a resync
@@ -366,15 +372,10 @@ TEST(HilLoopTest, ASilenceAfterAResyncStillTimesOut) {
 // when the read returns it, not at the tick's start (else the timeout could trip early by the
 // preemption: e2e_bad_frames saw a penalty 476 ms after the last frame).
 TEST(HilLoopTest, ADeviceFrameIsHeardWhenTheReadReturnsIt) {
-  Rig rig({});
   // Two frames (the first only sets the counter reference) at 0 and 20 ms after the start.
-  QueueingSource source(Frames(0, 20, 0,
-                               [](double) -> Handle {
-                                 return {can::kHandleRelease, 0.0};
-                               }),
-                        &rig.clock);
-  HilLoop loop(&rig.system, &source, &rig.clock, &rig.supervisor,
-               HilLoopRings{&rig.valve, &rig.train, &rig.commands, &rig.stats}, rig.options);
+  QueueingRig q(20);
+  Rig& rig = q.rig;
+  HilLoop& loop = q.loop;
   loop.Start();
   for (int i = 0; i < 10; ++i) ASSERT_TRUE(loop.RunOnce());  // frame 0 heard at 0 ms
   // The tick at 10 ms is preempted for 30 ms right after it starts (the first ThreadCpuNs
