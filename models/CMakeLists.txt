@@ -4,7 +4,9 @@ add_library(models
   valve_26c/valve_26c.cc
   ccu/ccu.cc
   air_brake/air_brake_system.cc
-  loco_brake/loco_brake.cc)
+  loco_brake/loco_brake.cc
+  train/track.cc
+  train/train_dynamics.cc)
 target_include_directories(models PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(models PUBLIC Eigen3::Eigen)
 # errno is never read in the models: let sqrt compile to one instruction.

@@ -14,6 +14,9 @@
 #include "config/loader/train_config.h"
 #include "models/air_brake/air_brake_system.h"
 #include "models/common/units.h"
+#include "models/loco_brake/loco_brake.h"
+#include "models/train/track.h"
+#include "models/train/train_dynamics.h"
 #include "rt/run/run.h"
 #include "rt/sim/simulate.h"
 
@@ -58,6 +61,29 @@ void PrintSummary(const brake_hil::rt::SimulateSummary& s, const std::string& ou
               s.cars_applied, s.bc_min_end_kpag, s.bc_max_end_kpag,
               brake_hil::models::PaToPsi(s.bc_min_end_kpag * 1e3),
               brake_hil::models::PaToPsi(s.bc_max_end_kpag * 1e3));
+  if (s.has_dynamics) {
+    constexpr double kMph = 0.44704;
+    std::printf("train: %.1f mph at the start, %.2f mph at the end", s.initial_speed_mps / kMph,
+                s.final_speed_mps / kMph);
+    if (s.stop_time_s >= 0.0)
+      std::printf("; stopped %.1f s and %.0f m (%.0f ft) after the first application",
+                  s.stop_time_s, s.stop_distance_m, s.stop_distance_m / 0.3048);
+    std::printf("\n");
+    std::printf(
+        "couplers: peak draft %.0f kN (coupler %d at t = %.2f s), peak buff (run-in) %.0f "
+        "kN (coupler %d at t = %.2f s)\n",
+        s.max_coupler_tension_kn, s.max_tension_coupler, s.max_tension_t_s,
+        s.max_coupler_compression_kn, s.max_compression_coupler, s.max_compression_t_s);
+    const auto& w = s.energy;
+    std::printf(
+        "energy, MJ: kinetic %.3f -> %.3f, potential change %+.3f, traction %.3f; "
+        "dissipated: shoes %.3f, running %.3f, curving %.3f, draft gears %.3f, dynamic "
+        "brake %.3f; couplers hold %.4f; balance residual %.2e of the initial kinetic\n",
+        s.kinetic_start_j * 1e-6, s.kinetic_end_j * 1e-6, s.potential_change_j * 1e-6,
+        w.traction_j * 1e-6, w.shoe_j * 1e-6, w.resistance_j * 1e-6, w.curving_j * 1e-6,
+        w.coupler_j * 1e-6, w.dynamic_brake_j * 1e-6, s.coupler_elastic_end_j * 1e-6,
+        s.energy_residual_rel);
+  }
   if (!out.empty()) std::printf("wrote %s\n", out.c_str());
 }
 
@@ -70,6 +96,9 @@ int Simulate(const std::string& train_path, const std::string& scenario_path,
   const cfg::Scenario scenario = cfg::LoadScenario(scenario_path);
   brake_hil::rt::StepsPerRow(every_s, train.air_brake.step_s);
   auto system = std::make_unique<AirBrakeSystem>(train.air_brake);
+  const brake_hil::models::Track track(brake_hil::rt::TrackForScenario(scenario));
+  auto dynamics = std::make_unique<brake_hil::models::TrainDynamics>(train.dynamics, &track);
+  const brake_hil::models::LocoBrake loco(train.loco_brake, train.air_brake.step_s);
 
   // Write to a side file and rename on success, so a failed run never clobbers an earlier one.
   std::ofstream file;
@@ -88,7 +117,11 @@ int Simulate(const std::string& train_path, const std::string& scenario_path,
   }
   brake_hil::rt::SimulateOptions options;
   options.every_s = every_s;
-  const auto summary = brake_hil::rt::RunScenario(system.get(), scenario, options, csv);
+  brake_hil::rt::SimulateModels models;
+  models.air = system.get();
+  models.loco = &loco;
+  models.dynamics = dynamics.get();
+  const auto summary = brake_hil::rt::RunScenario(models, scenario, options, csv);
   if (file.is_open()) {
     file.close();
     if (!file) {

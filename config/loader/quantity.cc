@@ -27,6 +27,9 @@ struct Unit {
 constexpr double kLbfN = 4.4482216152605;  // 1 lbf = 0.45359237 kg * 9.80665 m/s^2 (exact)
 constexpr double kIn = models::kMetersPerInch;
 constexpr double kFt = 12.0 * kIn;
+constexpr double kLbKg = 0.45359237;              // international pound (exact)
+constexpr double kMpsPerMph = 1609.344 / 3600.0;  // international mile (exact)
+constexpr double kPi = 3.14159265358979323846;
 
 // Order within a dimension is the order shown to the user.
 constexpr std::array kUnits = {
@@ -66,6 +69,26 @@ constexpr std::array kUnits = {
     Unit{"psi/s", Dimension::kPressureRate, models::kPaPerPsi, 0.0},
     Unit{"psi/min", Dimension::kPressureRate, models::kPaPerPsi / 60.0, 0.0},
     Unit{"bar/min", Dimension::kPressureRate, 1e5 / 60.0, 0.0},
+    Unit{"kg", Dimension::kMass, 1.0, 0.0},
+    Unit{"t", Dimension::kMass, 1e3, 0.0},
+    Unit{"lb", Dimension::kMass, kLbKg, 0.0},
+    Unit{"ton", Dimension::kMass, 2000.0 * kLbKg, 0.0},
+    Unit{"m/s", Dimension::kSpeed, 1.0, 0.0},
+    Unit{"km/h", Dimension::kSpeed, 1.0 / 3.6, 0.0},
+    Unit{"mph", Dimension::kSpeed, kMpsPerMph, 0.0},
+    Unit{"rad", Dimension::kAngle, 1.0, 0.0},
+    Unit{"deg", Dimension::kAngle, kPi / 180.0, 0.0},
+    Unit{"W", Dimension::kPower, 1.0, 0.0},
+    Unit{"kW", Dimension::kPower, 1e3, 0.0},
+    Unit{"MW", Dimension::kPower, 1e6, 0.0},
+    Unit{"hp", Dimension::kPower, 550.0 * kFt* kLbfN, 0.0},
+    Unit{"%", Dimension::kPercent, 1e-2, 0.0},
+    Unit{"kg m2", Dimension::kInertia, 1.0, 0.0},
+    Unit{"N/(m/s)", Dimension::kLinearDrag, 1.0, 0.0},
+    Unit{"lbf/mph", Dimension::kLinearDrag, kLbfN / kMpsPerMph, 0.0},
+    Unit{"N/(m/s)2", Dimension::kQuadraticDrag, 1.0, 0.0},
+    Unit{"lbf/mph2", Dimension::kQuadraticDrag, kLbfN / (kMpsPerMph * kMpsPerMph), 0.0},
+    Unit{"m/s2", Dimension::kAcceleration, 1.0, 0.0},
 };
 
 const Unit* FindUnit(std::string_view name) {
@@ -150,6 +173,24 @@ const char* DimensionName(Dimension d) {
       return "time";
     case Dimension::kPressureRate:
       return "pressure rate";
+    case Dimension::kMass:
+      return "mass";
+    case Dimension::kSpeed:
+      return "speed";
+    case Dimension::kAngle:
+      return "angle";
+    case Dimension::kPower:
+      return "power";
+    case Dimension::kPercent:
+      return "percentage";
+    case Dimension::kInertia:
+      return "moment of inertia";
+    case Dimension::kLinearDrag:
+      return "linear drag coefficient";
+    case Dimension::kQuadraticDrag:
+      return "quadratic drag coefficient";
+    case Dimension::kAcceleration:
+      return "acceleration";
   }
   return "?";
 }
@@ -331,6 +372,13 @@ int MapReader::Integer(const std::string& key) const {
   const YAML::Node n = Node(key);
   if (!n.IsScalar()) Fail(key, "expected an integer");
   return ParseIntegerText(n.Scalar(), file_, KeyPath(key));
+}
+
+bool MapReader::Bool(const std::string& key) const {
+  const YAML::Node n = Node(key);
+  if (n.IsScalar() && n.Scalar() == "true") return true;
+  if (n.IsScalar() && n.Scalar() == "false") return false;
+  Fail(key, "expected true or false");
 }
 
 std::string MapReader::String(const std::string& key) const {

@@ -20,15 +20,24 @@ namespace brake_hil::config {
 /// What a YAML key measures. Every dimension but kDimensionless needs a unit.
 enum class Dimension {
   kDimensionless,
-  kLength,        ///< m, cm, mm, in, ft -> m
-  kArea,          ///< m2, cm2, mm2, in2 -> m^2
-  kVolume,        ///< m3, L, cm3, in3, ft3 -> m^3
-  kPressure,      ///< Pa, kPa, MPa, bar, psi -> Pa (a scale only: gauge/absolute is the caller's)
-  kForce,         ///< N, kN, lbf -> N
-  kSpringRate,    ///< N/m, N/mm, lbf/in -> N/m
-  kTemperature,   ///< degC, K, degF -> K (absolute temperature)
-  kTime,          ///< s, ms, min -> s
-  kPressureRate,  ///< Pa/s, kPa/s, psi/s, psi/min, bar/min -> Pa/s
+  kLength,         ///< m, cm, mm, in, ft -> m
+  kArea,           ///< m2, cm2, mm2, in2 -> m^2
+  kVolume,         ///< m3, L, cm3, in3, ft3 -> m^3
+  kPressure,       ///< Pa, kPa, MPa, bar, psi -> Pa (a scale only: gauge/absolute is the caller's)
+  kForce,          ///< N, kN, lbf -> N
+  kSpringRate,     ///< N/m, N/mm, lbf/in -> N/m
+  kTemperature,    ///< degC, K, degF -> K (absolute temperature)
+  kTime,           ///< s, ms, min -> s
+  kPressureRate,   ///< Pa/s, kPa/s, psi/s, psi/min, bar/min -> Pa/s
+  kMass,           ///< kg, t (metric tonne), lb, ton (short ton, 2000 lb) -> kg
+  kSpeed,          ///< m/s, km/h, mph -> m/s
+  kAngle,          ///< rad, deg -> rad
+  kPower,          ///< W, kW, MW, hp (mechanical, 550 ft lbf/s) -> W
+  kPercent,        ///< % -> fraction (1 % = 0.01): grades, ratios given in percent
+  kInertia,        ///< kg m2 -> kg m^2
+  kLinearDrag,     ///< N/(m/s), lbf/mph -> N s/m (Davis B)
+  kQuadraticDrag,  ///< N/(m/s)2, lbf/mph2 -> N s^2/m^2 (Davis C)
+  kAcceleration,   ///< m/s2 -> m/s^2
 };
 
 /// "length", "pressure rate", ...
@@ -81,6 +90,7 @@ class MapReader {
   double Quantity(const std::string& key, Dimension dim) const;
   double Number(const std::string& key) const;  ///< plain number, no unit
   int Integer(const std::string& key) const;
+  bool Bool(const std::string& key) const;           ///< exactly true or false
   std::string String(const std::string& key) const;  ///< non-empty scalar string
   std::optional<std::string> OptionalString(const std::string& key) const;
   /// A sub-map reader for key (which must be a map).

@@ -8,10 +8,21 @@
 
 namespace brake_hil::config {
 
-/// A handle move at a time.
+/// The locomotive's power controls: throttle notch 1..8 or dynamic brake notch 1..8 (never
+/// both: the controller interlocks them), 0 = idle / off.
+struct PowerCommand {
+  int throttle_notch{0};
+  int dynamic_brake_notch{0};
+};
+inline constexpr int kMaxNotch = 8;
+
+/// What the stand commands from t on. An event in the file may set any of handle, throttle and
+/// dynamic_brake; the loader fills the rest from the previous event (release and idle before
+/// the first), so every event holds the complete command in force.
 struct ScenarioEvent {
   double t_s{0.0};
   models::HandleCommand handle{};
+  PowerCommand power{};
 };
 
 /// A scenario from config/scenarios/*.yaml. Every scenario starts from a fully charged train
@@ -21,6 +32,16 @@ struct Scenario {
   std::string file;
   double duration_s{0.0};
   std::vector<ScenarioEvent> events;  ///< sorted by time, strictly increasing
+  /// Train motion (issue 4): every vehicle starts at this speed (+ = towards +s), the
+  /// locomotive's centre at `start_position_m` on `track_file`, couplers at their free slack.
+  double initial_speed_mps{0.0};
+  double start_position_m{0.0};
+  /// Track file (path resolved against the scenario file's directory); empty = a level
+  /// tangent without end (models::Track default).
+  std::string track_file;
+  /// End the run early once the train is at rest (every vehicle |v| < 0.01 m/s) after the last
+  /// event; `duration` is then the upper bound.
+  bool until_standstill{false};
 };
 
 /// Throws ConfigError on unknown/missing keys, bad units, unknown handle names, events out of
@@ -29,6 +50,8 @@ Scenario LoadScenario(const std::string& path);
 
 /// Handle command in force at time t (release before the first event).
 models::HandleCommand HandleAt(const Scenario& s, double t_s);
+/// Throttle / dynamic brake in force at time t (idle before the first event).
+PowerCommand PowerAt(const Scenario& s, double t_s);
 
 /// Canonical YAML/CSV names of handle positions: release, minimum_reduction, service_zone,
 /// full_service, suppression, handle_off, emergency.

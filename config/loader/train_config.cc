@@ -187,13 +187,159 @@ void CheckIntRange(const MapReader& r, const std::string& key, int v, int lo, in
                     std::to_string(v) + ")");
 }
 
+// --- Train dynamics sections -------------------------------------------------------------------
+
+double PositiveQuantity(const MapReader& r, const std::string& key, Dimension dim) {
+  const double v = r.Quantity(key, dim);
+  CheckMin(r, key, v, Min::kPositive);
+  return v;
+}
+
+double NonNegativeQuantity(const MapReader& r, const std::string& key, Dimension dim) {
+  const double v = r.Quantity(key, dim);
+  CheckMin(r, key, v, Min::kNonNegative);
+  return v;
+}
+
+double NumberIn(const MapReader& r, const std::string& key, double lo, double hi, bool lo_open) {
+  const double v = r.Number(key);
+  if (!((lo_open ? v > lo : v >= lo) && v <= hi))
+    r.Fail(key, "must be in " + std::string(lo_open ? "(" : "[") + FormatNumber(lo) + ", " +
+                    FormatNumber(hi) + "] (got '" + Raw(r, key) + "')");
+  return v;
+}
+
+// `shoe: composition | cast_iron | {mu_0, mu_inf, v_ref}`.
+models::ShoeFrictionParams ReadShoe(const MapReader& brake) {
+  models::ShoeFrictionParams f;
+  const YAML::Node n = brake.Node("shoe");
+  if (n.IsScalar()) {
+    const std::string kind = n.Scalar();
+    if (kind == "composition") {
+      // assumed: high-friction composition shoe, nearly speed-independent: 0.42 at rest falling
+      // towards 0.30 (AAR brake design practice uses ~0.3 for composition shoes)
+      f = {0.42, 0.30, 10.0};
+    } else if (kind == "cast_iron") {
+      // assumed: cast iron falls steeply with speed (Karwatzki-type curve): ~0.45 at rest,
+      // ~0.17 at 40 mph
+      f = {0.45, 0.10, 5.0};
+    } else {
+      brake.Fail("shoe", "unknown shoe '" + kind +
+                             "' (use composition, cast_iron or a map {mu_0, mu_inf, v_ref})");
+    }
+    return f;
+  }
+  const MapReader m = brake.Map("shoe", {"mu_0", "mu_inf", "v_ref"});
+  f.mu_0 = NumberIn(m, "mu_0", 0.0, 0.9, true);
+  f.mu_inf = NumberIn(m, "mu_inf", 0.0, 0.9, true);
+  f.v_ref_mps = PositiveQuantity(m, "v_ref", D::kSpeed);
+  return f;
+}
+
+// Vehicle body, running resistance and brake rigging; the cylinder of a car comes from its CCU.
+void ReadVehicle(const MapReader& r, bool locomotive, const models::CcuParams* ccu,
+                 models::VehicleParams* v) {
+  v->mass_kg = PositiveQuantity(r, "mass", D::kMass);
+  if (v->mass_kg > 300e3) r.Fail("mass", "must be at most 300 t (got '" + Raw(r, "mass") + "')");
+  v->cg_height_m = NonNegativeQuantity(r, "cg_height", D::kLength);
+  if (v->cg_height_m > 4.0) r.Fail("cg_height", "must be at most 4 m above top of rail");
+  const MapReader in = r.Map("inertia", {"roll", "pitch", "yaw"});
+  v->inertia_xx_kg_m2 = NonNegativeQuantity(in, "roll", D::kInertia);
+  v->inertia_yy_kg_m2 = NonNegativeQuantity(in, "pitch", D::kInertia);
+  v->inertia_zz_kg_m2 = NonNegativeQuantity(in, "yaw", D::kInertia);
+  const MapReader dv = r.Map("davis", {"a", "b", "c"});
+  v->davis_a_n = NonNegativeQuantity(dv, "a", D::kForce);
+  v->davis_b_n_s_per_m = NonNegativeQuantity(dv, "b", D::kLinearDrag);
+  v->davis_c_n_s2_per_m2 = NonNegativeQuantity(dv, "c", D::kQuadraticDrag);
+  // AREMA's unit: lbf per short ton per degree of curve (arc definition, 100 ft of arc):
+  // F = c / 2000 * W * D, D = 100 ft * kappa in degrees = 30.48 m * 180 / pi * kappa, so
+  // F = m g * (c / 2000 * 1746.38 m) * kappa.
+  const double c = NumberIn(r, "curving_resistance_lbf_per_ton_per_degree", 0.0, 5.0, false);
+  v->curving_coefficient_m = c / 2000.0 * 30.48 * 180.0 / models::kPi;
+  const std::vector<std::string> brake_keys =
+      locomotive ? std::vector<std::string>{"cylinders",     "piston_diameter", "spring_force",
+                                            "rigging_ratio", "efficiency",      "shoe"}
+                 : std::vector<std::string>{"rigging_ratio", "efficiency", "shoe"};
+  const MapReader b = r.Map("brake", brake_keys);
+  models::VehicleBrakeParams& br = v->brake;
+  if (locomotive) {
+    br.cylinders = b.Integer("cylinders");
+    CheckIntRange(b, "cylinders", br.cylinders, 0, 24);
+    const double d = PositiveQuantity(b, "piston_diameter", D::kLength);
+    br.piston_area_m2 = 0.25 * models::kPi * d * d;
+    br.spring_force_n = NonNegativeQuantity(b, "spring_force", D::kForce);
+  } else {
+    // One cylinder: the CCU's, with its return spring at full travel.
+    br.cylinders = 1;
+    br.piston_area_m2 = ccu->piston_area_m2;
+    br.spring_force_n =
+        ccu->return_spring_preload_n + ccu->return_spring_rate_n_per_m * ccu->piston_travel_m;
+  }
+  br.rigging_ratio = NumberIn(b, "rigging_ratio", 0.0, 30.0, true);
+  br.efficiency = NumberIn(b, "efficiency", 0.0, 1.0, true);
+  br.shoe = ReadShoe(b);
+}
+
+void ReadTraction(const MapReader& loco, models::VehicleParams* v) {
+  v->powered = true;
+  models::TractionParams& t = v->traction;
+  const MapReader tr = loco.Map("traction", {"power", "max_tractive_effort", "notch_power"});
+  t.max_power_w = PositiveQuantity(tr, "power", D::kPower);
+  t.max_tractive_effort_n = PositiveQuantity(tr, "max_tractive_effort", D::kForce);
+  const YAML::Node np = tr.Node("notch_power");
+  if (!np.IsSequence() || np.size() != static_cast<std::size_t>(models::kNumNotches))
+    tr.Fail("notch_power", "must be a list of 8 percentages (notch 1 to 8)");
+  t.notch_fraction[0] = 0.0;
+  for (int k = 1; k <= models::kNumNotches; ++k) {
+    const std::string key = IndexPath(tr.KeyPath("notch_power"), static_cast<std::size_t>(k - 1));
+    const double f =
+        ParseQuantity(np[static_cast<std::size_t>(k - 1)], D::kPercent, tr.file(), key);
+    if (!(f > t.notch_fraction[k - 1] && f <= 1.0))
+      throw ConfigError(tr.file(), key,
+                        "notch power must rise with the notch and end at most at 100 %");
+    t.notch_fraction[k] = f;
+  }
+  const MapReader db = loco.Map("dynamic_brake", {"max_force", "max_power", "full_force_speed"});
+  t.db_max_force_n = PositiveQuantity(db, "max_force", D::kForce);
+  t.db_max_power_w = PositiveQuantity(db, "max_power", D::kPower);
+  t.db_full_force_speed_mps = PositiveQuantity(db, "full_force_speed", D::kSpeed);
+}
+
+models::CouplerParams ReadCouplers(const MapReader& root) {
+  const MapReader c = root.Map(
+      "couplers", {"slack", "gear_travel", "initial_stiffness", "force_at_travel",
+                   "unloading_ratio", "solid_stiffness", "hysteresis_speed", "cushioning"});
+  models::CouplerParams p;
+  p.slack_m = NonNegativeQuantity(c, "slack", D::kLength);
+  p.gear_travel_m = PositiveQuantity(c, "gear_travel", D::kLength);
+  p.k1_n_per_m = PositiveQuantity(c, "initial_stiffness", D::kSpringRate);
+  const double f_travel = PositiveQuantity(c, "force_at_travel", D::kForce);
+  const double linear = p.k1_n_per_m * p.gear_travel_m;
+  if (!(f_travel >= linear))
+    c.Fail("force_at_travel", "must be at least initial_stiffness * gear_travel (" +
+                                  FormatNumber(linear) + " N): the gear stiffens, never softens");
+  // F_L(travel) = k1 d + k3 d^3 = force_at_travel.
+  p.k3_n_per_m3 = (f_travel - linear) / (p.gear_travel_m * p.gear_travel_m * p.gear_travel_m);
+  p.unloading_ratio = NumberIn(c, "unloading_ratio", 0.0, 1.0, true);
+  p.solid_stiffness_n_per_m = PositiveQuantity(c, "solid_stiffness", D::kSpringRate);
+  p.hysteresis_speed_mps = PositiveQuantity(c, "hysteresis_speed", D::kSpeed);
+  const YAML::Node cu = c.Node("cushioning");
+  if (cu.IsScalar() && cu.Scalar() == "none") {
+    p.cushion_n_s2_per_m2 = 0.0;
+  } else {
+    const MapReader m = c.Map("cushioning", {"damping"});
+    p.cushion_n_s2_per_m2 = PositiveQuantity(m, "damping", D::kQuadraticDrag);
+  }
+  return p;
+}
+
 }  // namespace
 
 TrainConfig LoadTrain(const std::string& path) {
   const YAML::Node doc = LoadYamlFile(path);
   const MapReader root(doc, path, "",
                        {"name", "simulation", "air", "locomotive", "locomotive_brake", "pipe",
-                        "brake_valve", "cars"});
+                        "brake_valve", "cars", "couplers"});
   TrainConfig cfg;
   cfg.file = path;
   cfg.name = root.String("name");
@@ -220,7 +366,16 @@ TrainConfig LoadTrain(const std::string& path) {
              "must be an absolute pressure in 50..110 kPa (got '" + Raw(air, "atmosphere") + "')");
 
   // locomotive
-  const MapReader loco = root.Map("locomotive", {"pipe_length", "pipe_elements"});
+  const MapReader loco =
+      root.Map("locomotive",
+               {"pipe_length", "pipe_elements", "mass", "length", "cg_height", "inertia", "davis",
+                "curving_resistance_lbf_per_ton_per_degree", "brake", "traction", "dynamic_brake"});
+  ReadVehicle(loco, true, nullptr, &cfg.loco_vehicle);
+  cfg.loco_vehicle.length_m = PositiveQuantity(loco, "length", D::kLength);
+  if (cfg.loco_vehicle.length_m > 100.0)
+    loco.Fail("length", "must be in (0, 100 m] (got '" + Raw(loco, "length") + "')");
+  ReadTraction(loco, &cfg.loco_vehicle);
+  cfg.coupler = ReadCouplers(root);
   cfg.loco_pipe_length_m = loco.Quantity("pipe_length", D::kLength);
   CheckMin(loco, "pipe_length", cfg.loco_pipe_length_m, Min::kPositive);
   cfg.loco_elements = loco.Integer("pipe_elements");
@@ -361,7 +516,9 @@ TrainConfig LoadTrain(const std::string& path) {
   }
 
   // cars
-  const MapReader cars = root.Map("cars", {"count", "length", "ccu"});
+  const MapReader cars =
+      root.Map("cars", {"count", "length", "ccu", "mass", "cg_height", "inertia", "davis",
+                        "curving_resistance_lbf_per_ton_per_degree", "brake"});
   const int num_cars = cars.Integer("count");
   CheckIntRange(cars, "count", num_cars, 1, kMaxCars);
   cfg.car_length_m = cars.Quantity("length", D::kLength);
@@ -385,6 +542,10 @@ TrainConfig LoadTrain(const std::string& path) {
     ccu.Fail("vent_close_gauge", "must be below the feed valve gauge pressure (" +
                                      Psi(v.feed_valve_pa - atmosphere_pa) + ")");
 
+  ReadVehicle(cars, false, &c, &cfg.car_vehicle);
+  cfg.car_vehicle.length_m = cfg.car_length_m;
+  cfg.dynamics.step_s = step_s;
+
   cfg.air_brake.step_s = step_s;
   cfg.num_cars = num_cars;
   cfg.elements_per_car = elements_per_car;
@@ -394,6 +555,9 @@ TrainConfig LoadTrain(const std::string& path) {
   try {
     const models::AirBrakeSystem sys(cfg.air_brake);
     (void)sys;
+    const models::Track level(models::TrackParams{{{models::TrackSegmentType::kTangent, 1000.0}}});
+    const models::TrainDynamics dyn(cfg.dynamics, &level);
+    (void)dyn;
   } catch (const std::invalid_argument& e) {
     throw ConfigError(path, "(model)", e.what());
   }
@@ -425,6 +589,10 @@ void ResizeTrain(TrainConfig* cfg, int num_cars, int elements_per_car) {
     ab.pipe.leak_area_m2[e] = cfg->leak_area_per_car_m2 / elements_per_car;
   }
   ab.cars.assign(static_cast<std::size_t>(num_cars), cfg->car_template);
+  models::TrainDynamicsParams& dp = cfg->dynamics;
+  dp.vehicles.assign(static_cast<std::size_t>(num_cars) + 1, cfg->car_vehicle);
+  dp.vehicles[0] = cfg->loco_vehicle;
+  dp.couplers.assign(static_cast<std::size_t>(num_cars), cfg->coupler);
   ab.car_node.resize(static_cast<std::size_t>(num_cars));
   for (int i = 0; i < num_cars; ++i)
     ab.car_node[static_cast<std::size_t>(i)] = cfg->loco_elements + (i + 1) * elements_per_car;

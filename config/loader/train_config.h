@@ -5,6 +5,7 @@
 #include "config/loader/config_error.h"
 #include "models/air_brake/air_brake_system.h"
 #include "models/loco_brake/loco_brake.h"
+#include "models/train/train_dynamics.h"
 
 namespace brake_hil::config {
 
@@ -25,6 +26,11 @@ struct TrainConfig {
   models::CcuParams car_template;         ///< every car gets this CCU
   models::AirBrakeParams air_brake;       ///< ready for models::AirBrakeSystem
   models::LocoBrakeParams loco_brake;     ///< the locomotive's own cylinders (gauge)
+  // Train dynamics (issue 4): the locomotive, every car and every coupling as loaded.
+  models::VehicleParams loco_vehicle;
+  models::VehicleParams car_vehicle;
+  models::CouplerParams coupler;
+  models::TrainDynamicsParams dynamics;  ///< ready for models::TrainDynamics (resized too)
 };
 
 /// Loads and validates a train file. Throws ConfigError (file, key, reason) on: unknown key,

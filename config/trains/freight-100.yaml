@@ -18,6 +18,45 @@ locomotive:
   pipe_length: 22 m
   # one element: the locomotive's pipe is short next to the train
   pipe_elements: 1
+  # --- Train dynamics (models/train): an EMD SD40-2 ---
+  # EMD SD40-2, fully serviced, typical published weight 368,000 lb (6 axles)
+  mass: 368000 lb
+  # EMD SD40-2 length over couplers 68 ft 10 in
+  length: 20.98 m
+  # assumed: centre of mass ~75 in above top of rail
+  cg_height: 1.9 m
+  # assumed: uniform box 21 m x 3.1 m x 3.5 m of the mass above: m (b^2 + c^2) / 12
+  inertia: {roll: 3.04e5 kg m2, pitch: 6.30e6 kg m2, yaw: 6.27e6 kg m2}
+  # Davis (1926) running resistance for a locomotive, R = 1.3 W + 29 n + 0.03 W V
+  # + 0.0024 A V^2 (lbf, W = 184 short tons, n = 6 axles, V mph, A = 120 ft2 frontal area):
+  # a = 1.3 * 184 + 29 * 6 = 413 lbf, b = 0.03 * 184 = 5.52 lbf/mph, c = 0.0024 * 120
+  davis: {a: 413 lbf, b: 5.52 lbf/mph, c: 0.288 lbf/mph2}
+  # AREMA curve resistance: 0.8 lbf per ton per degree of curve
+  curving_resistance_lbf_per_ton_per_degree: 0.8
+  # assumed: 8 cylinders of 8 in, rigging ratio 5, 80 % efficiency: net braking ratio
+  # (shoe force / weight) 18 % at 45 psi and 30 % at 72 psi
+  brake:
+    cylinders: 8
+    piston_diameter: 8 in
+    # assumed: return spring at full travel
+    spring_force: 150 lbf
+    rigging_ratio: 5.0
+    efficiency: 0.8
+    shoe: composition
+  traction:
+    # assumed: ~90 % of the 3000 hp (2237 kW) diesel output reaches the rail
+    power: 2000 kW
+    # assumed: starting tractive effort ~92,000 lbf (25 % adhesion on 368,000 lb)
+    max_tractive_effort: 409 kN
+    # assumed: close to the EMD 645 notch horsepower schedule (notch 8 = 100 %)
+    notch_power: [3.5 %, 10 %, 20 %, 32 %, 45 %, 60 %, 78 %, 100 %]
+  dynamic_brake:
+    # assumed: extended-range dynamic brake, ~55,000 lbf peak braking effort
+    max_force: 245 kN
+    # assumed: grid capacity; the force falls as P / v above 8.2 m/s (18 mph)
+    max_power: 2000 kW
+    # assumed: full force from 10 mph, falling linearly to 0 at standstill
+    full_force_speed: 10 mph
 
 
 # The locomotive's own brake cylinders (models/loco_brake): the stand's fourth gauge. The paper
@@ -155,6 +194,26 @@ cars:
   length: 60 ft
   # ABD/ABDW-style car control unit (models/ccu). Valve internals are not published: values
   # marked assumed are chosen for the behaviour stated.
+  # --- Train dynamics (models/train): a loaded 286,000 lb car ---
+  # AAR 286,000 lb gross rail load, loaded
+  mass: 286000 lb
+  # assumed: 2.2 m; AAR limits a loaded car's centre of mass to 98 in (2.49 m) above the rail
+  cg_height: 2.2 m
+  # assumed: uniform box 18.3 m x 3.2 m x 3.4 m: m (b^2 + c^2) / 12
+  inertia: {roll: 2.36e5 kg m2, pitch: 3.74e6 kg m2, yaw: 3.73e6 kg m2}
+  # Davis (1926) for a freight car, R = 1.3 W + 29 n + 0.045 W V + 0.0005 A V^2 (lbf,
+  # W = 143 short tons, n = 4 axles, V mph, A = 85 ft2): a = 1.3 * 143 + 29 * 4 = 302 lbf,
+  # b = 0.045 * 143 = 6.435 lbf/mph, c = 0.0005 * 85 = 0.0425 lbf/mph2
+  davis: {a: 302 lbf, b: 6.435 lbf/mph, c: 0.0425 lbf/mph2}
+  # AREMA curve resistance: 0.8 lbf per ton per degree of curve
+  curving_resistance_lbf_per_ton_per_degree: 0.8
+  # The cylinder is the CCU's (10 in, return spring 300 + 30 * 9 = 570 lbf at full travel).
+  # assumed: rigging ratio 10.6 and 80 % efficiency give a net braking ratio of 10 % at 50 psi
+  # ((50 * 78.54 - 570) * 10.6 * 0.8 = 28,500 lbf on 286,000 lb), ~15 % in emergency (76 psi)
+  brake:
+    rigging_ratio: 10.6
+    efficiency: 0.8
+    shoe: composition
   ccu:
     # standard AB-type two-compartment freight reservoir: 2500 in3 auxiliary
     aux_volume: 2500 in3
@@ -226,3 +285,22 @@ cars:
     emergency_sensitivity: 8 psi
     # assumed: vent valve closes when the QAC has blown down to 2 psi gauge
     vent_close_gauge: 2 psi
+
+# Couplings between vehicles (both cars' draft gears in series as one element; models/train).
+couplers:
+  # assumed: free slack of an E/F-type coupling (knuckle and pin clearances), total
+  slack: 1 in
+  # two AAR M-901E class friction draft gears of 3-1/4 in travel each, in series
+  gear_travel: 6.5 in
+  # assumed: initial stiffness of the gear pair
+  initial_stiffness: 2000 N/mm
+  # assumed: ~500,000 lbf at solid (M-901E class capacity); sets the cubic stiffening
+  force_at_travel: 2200 kN
+  # assumed: friction gears dissipate most of the work; unloading at 30 % of the loading force
+  unloading_ratio: 0.3
+  # assumed: once solid, the coupler body and car sill (1e8 N/m)
+  solid_stiffness: 100000 N/mm
+  # assumed: model parameter, the rate over which loading turns into unloading
+  hysteresis_speed: 0.025 m/s
+  # standard cars: no end-of-car cushioning (a map {damping: N/(m/s)2} adds it)
+  cushioning: none

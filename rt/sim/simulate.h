@@ -7,6 +7,8 @@
 #include "config/loader/scenario.h"
 #include "config/loader/train_config.h"
 #include "models/air_brake/air_brake_system.h"
+#include "models/loco_brake/loco_brake.h"
+#include "models/train/train_dynamics.h"
 
 namespace brake_hil::rt {
 
@@ -27,6 +29,34 @@ struct SimulateSummary {
   double bc_min_end_kpag{0.0};
   double bc_max_end_kpag{0.0};
   bool model_failed{false};  ///< a step produced a non-finite state (run stopped there)
+  // Train motion (only with dynamics).
+  bool has_dynamics{false};
+  double initial_speed_mps{0.0};
+  double final_speed_mps{0.0};  ///< locomotive
+  /// From the first handle event that is not release to the first time every vehicle is at
+  /// rest (|v| < 0.01 m/s); < 0 if the train did not stop.
+  double stop_time_s{-1.0};
+  double stop_distance_m{-1.0};  ///< locomotive travel over the same interval
+  double max_coupler_tension_kn{0.0};
+  int max_tension_coupler{-1};
+  double max_tension_t_s{0.0};
+  double max_coupler_compression_kn{0.0};  ///< largest buff (run-in) force, as a positive number
+  int max_compression_coupler{-1};
+  double max_compression_t_s{0.0};
+  /// Energy balance: (KE0 + PE0 + Ec0 + traction) - (KE + PE + Ec + dissipated), relative to
+  /// the initial kinetic energy (0 if it was 0).
+  double energy_residual_rel{0.0};
+  models::EnergyAccount energy{};
+  double kinetic_start_j{0.0}, kinetic_end_j{0.0}, potential_change_j{0.0};
+  double coupler_elastic_end_j{0.0};
+};
+
+/// What RunScenario steps. `air` is required; `loco` and `dynamics` may be null (no locomotive
+/// brake / no train motion).
+struct SimulateModels {
+  models::AirBrakeSystem* air{nullptr};
+  const models::LocoBrake* loco{nullptr};
+  models::TrainDynamics* dynamics{nullptr};
 };
 
 /// Options for RunScenario.
@@ -44,8 +74,22 @@ std::int64_t StepsPerRow(double every_s, double step_s);
 /// bp_car{i}_kpag, ar_car{i}_kpag, er_car{i}_kpag, bc_car{i}_kpag.
 SimulateSummary RunScenario(models::AirBrakeSystem* system, const config::Scenario& scenario,
                             const SimulateOptions& options, std::ostream* csv);
+/// Same with the locomotive brake and the train dynamics stepped in the same loop (same step,
+/// same order as the real-time loop: air brake, locomotive brake, train). The dynamics start
+/// from scenario.start_position_m and initial_speed_mps; scenario.until_standstill ends the run
+/// when the train is at rest after the last event. With dynamics the CSV adds loco_bc_kpag,
+/// v_train_mps (the locomotive's speed), s_loco_m, v_loco_mps, then per car s_car{i}_m,
+/// v_car{i}_mps, then coupler{j}_kn for j = 0..N-1 (coupler j joins vehicle j and j + 1,
+/// vehicle 0 the locomotive; tension positive).
+SimulateSummary RunScenario(const SimulateModels& models, const config::Scenario& scenario,
+                            const SimulateOptions& options, std::ostream* csv);
 
-/// The CSV header line (without newline) for `num_cars` cars.
-std::string CsvHeader(int num_cars);
+/// The track a scenario runs on: its track file (config::LoadTrack, throws ConfigError), or a
+/// 20 km level tangent when it names none (the track continues straight beyond its ends).
+models::TrackParams TrackForScenario(const config::Scenario& scenario);
+
+/// The CSV header line (without newline) for `num_cars` cars (with the motion columns if
+/// `dynamics`).
+std::string CsvHeader(int num_cars, bool dynamics = false);
 
 }  // namespace brake_hil::rt

@@ -8,3 +8,5 @@ brake_hil_add_gtest(config_scenario_test SOURCES scenario_test.cc LIBS config mo
                     LABELS config)
 brake_hil_add_gtest(config_can_map_test SOURCES can_map_test.cc LIBS config LABELS config can)
 brake_hil_add_gtest(config_dbc_test SOURCES dbc_test.cc LIBS config LABELS config can)
+brake_hil_add_gtest(config_track_test SOURCES track_config_test.cc LIBS config models
+                    LABELS config)

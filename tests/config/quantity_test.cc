@@ -74,6 +74,26 @@ TEST(Quantity, TemperatureTimeRate) {
   EXPECT_NEAR(Q("0.3 bar/min", Dimension::kPressureRate), 500.0, 1e-9);
 }
 
+// Train-dynamics units (issue 4). Reference values: international pound 0.45359237 kg and mile
+// 1609.344 m (exact by definition), mechanical horsepower 550 ft lbf/s = 745.69987 W.
+TEST(Quantity, MassSpeedAnglePowerDrag) {
+  EXPECT_DOUBLE_EQ(Q("130 t", Dimension::kMass), 130000.0);
+  EXPECT_NEAR(Q("1 ton", Dimension::kMass), 907.18474, 1e-9);
+  EXPECT_NEAR(Q("2000 lb", Dimension::kMass), 907.18474, 1e-9);
+  EXPECT_NEAR(Q("40 mph", Dimension::kSpeed), 17.8816, 1e-12);
+  EXPECT_NEAR(Q("36 km/h", Dimension::kSpeed), 10.0, 1e-12);
+  EXPECT_NEAR(Q("180 deg", Dimension::kAngle), 3.14159265358979, 1e-12);
+  EXPECT_NEAR(Q("3000 hp", Dimension::kPower), 2237099.6, 0.1);
+  EXPECT_NEAR(Q("0.5 %", Dimension::kPercent), 0.005, 1e-15);
+  EXPECT_DOUBLE_EQ(Q("2.5e6 kg m2", Dimension::kInertia), 2.5e6);
+  EXPECT_NEAR(Q("1 lbf/mph", Dimension::kLinearDrag), 4.4482216152605 / 0.44704, 1e-9);
+  EXPECT_NEAR(Q("1 lbf/mph2", Dimension::kQuadraticDrag), 4.4482216152605 / (0.44704 * 0.44704),
+              1e-9);
+  EXPECT_DOUBLE_EQ(Q("9.81 m/s2", Dimension::kAcceleration), 9.81);
+  EXPECT_EQ(ErrorOf("40 mph", Dimension::kMass).reason(),
+            "unit 'mph' is not a mass (use kg, t, lb, ton)");
+}
+
 TEST(Quantity, NumberForms) {
   EXPECT_DOUBLE_EQ(Q("  -1.5e2   mm ", Dimension::kLength), -0.15);
   EXPECT_DOUBLE_EQ(Q("+2 m", Dimension::kLength), 2.0);

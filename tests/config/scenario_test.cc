@@ -182,15 +182,53 @@ TEST(LoadScenarioErrors, EventTimeOutsideTheRun) {
 TEST(LoadScenarioErrors, UnknownKey) {
   ExpectError(Bad("scenario-unknown-key.yaml"), "durration", "unknown key");
   ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s, handle: release, x: 1}\n"),
-              "events[0].x", "unknown key (allowed here: t, handle, service_fraction)");
+              "events[0].x",
+              "unknown key (allowed here: t, handle, service_fraction, throttle, dynamic_brake)");
 }
 
 TEST(LoadScenarioErrors, MissingKey) {
   ExpectError(Write("name: x\nevents: []\n"), "duration", "missing required key");
   ExpectError(Write("duration: 1 s\nevents: []\n"), "name", "missing required key");
   ExpectError(Write("name: x\nduration: 1 s\n"), "events", "missing required key");
-  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s}\n"), "events[0].handle",
-              "missing required key");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s}\n"), "events[0].t",
+              "event sets nothing: give handle, throttle or dynamic_brake");
+}
+
+// Issue 4: motion keys, power events carried forward, and their errors.
+TEST(LoadScenario, MotionKeysAndPowerEvents) {
+  const Scenario s =
+      LoadScenario(Write("name: x\nduration: 100 s\ninitial_speed: 40 mph\nstart_position: 250 m\n"
+                         "track: ../tracks/t.yaml\nuntil_standstill: true\nevents:\n"
+                         "  - {t: 5 s, throttle: 8}\n  - {t: 20 s, handle: full_service}\n"
+                         "  - {t: 30 s, throttle: 0, dynamic_brake: 6}\n"));
+  EXPECT_NEAR(s.initial_speed_mps, 17.8816, 1e-9);
+  EXPECT_DOUBLE_EQ(s.start_position_m, 250.0);
+  EXPECT_TRUE(s.until_standstill);
+  // Relative to the scenario file's directory.
+  EXPECT_EQ(std::filesystem::path(s.track_file).filename(), "t.yaml");
+  EXPECT_EQ(std::filesystem::path(s.track_file).parent_path().filename(), "tracks");
+  EXPECT_EQ(PowerAt(s, 4.9).throttle_notch, 0);
+  EXPECT_EQ(PowerAt(s, 5.0).throttle_notch, 8);
+  // The handle event keeps the throttle; the throttle event keeps the handle.
+  EXPECT_EQ(PowerAt(s, 25.0).throttle_notch, 8);
+  EXPECT_EQ(HandleAt(s, 5.0).position, HandlePosition::kRelease);
+  EXPECT_EQ(HandleAt(s, 35.0).position, HandlePosition::kFullService);
+  EXPECT_EQ(PowerAt(s, 35.0).throttle_notch, 0);
+  EXPECT_EQ(PowerAt(s, 35.0).dynamic_brake_notch, 6);
+}
+
+TEST(LoadScenarioErrors, PowerAndMotionKeys) {
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s, throttle: 9}\n"),
+              "events[0].throttle", "notch 9 is outside 0..8");
+  ExpectError(Write("name: x\nduration: 100 s\nevents:\n  - {t: 1 s, throttle: 3}\n"
+                    "  - {t: 2 s, dynamic_brake: 2}\n"),
+              "events[1].dynamic_brake", "interlocks");
+  ExpectError(Write("name: x\nduration: 100 s\ninitial_speed: 40\nevents: []\n"), "initial_speed",
+              "missing unit");
+  ExpectError(Write("name: x\nduration: 100 s\ninitial_speed: 200 mph\nevents: []\n"),
+              "initial_speed", "150 mph");
+  ExpectError(Write("name: x\nduration: 100 s\nuntil_standstill: yes\nevents: []\n"),
+              "until_standstill", "expected true or false");
 }
 
 TEST(LoadScenarioErrors, Units) {

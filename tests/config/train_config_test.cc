@@ -392,7 +392,7 @@ TEST(LoadTrainErrors, UnknownKey) {
   EXPECT_EQ(e.reason(), "unknown key (did you mean 'aux_volume'?)");
   ExpectError(Variant("name: freight-100\n", "name: freight-100\ncolour: red\n"), "colour",
               "unknown key (allowed here: name, simulation, air, locomotive, locomotive_brake, "
-              "pipe, brake_valve, cars)");
+              "pipe, brake_valve, cars, couplers)");
   ExpectError(Variant("  step: 1 ms\n", "  step: 1 ms\n  solver: rk4\n"), "simulation.solver",
               "unknown key");
   ExpectError(Variant("    - {re_upper: 2000, a: 64, b: -1}\n",

@@ -103,12 +103,13 @@ TEST(SimulateTest, FullServiceOnSingleCarWritesTheCsv) {
   ASSERT_TRUE(std::getline(in, line));
   EXPECT_EQ(line,
             "t_s,handle,er_kpag,bp_head_kpag,flow_kg_s,bp_car1_kpag,ar_car1_kpag,"
-            "er_car1_kpag,bc_car1_kpag");
+            "er_car1_kpag,bc_car1_kpag,loco_bc_kpag,v_train_mps,s_loco_m,v_loco_mps,s_car1_m,"
+            "v_car1_mps,coupler0_kn");
   std::vector<std::vector<std::string>> rows;
   while (std::getline(in, line)) rows.push_back(Split(line, ','));
   ASSERT_EQ(rows.size(), 251u);
   for (size_t i = 0; i < rows.size(); ++i) {
-    ASSERT_EQ(rows[i].size(), 9u) << "row " << i;
+    ASSERT_EQ(rows[i].size(), 16u) << "row " << i;
     EXPECT_DOUBLE_EQ(std::stod(rows[i][0]), static_cast<double>(i)) << "row " << i;
     // Full service from t = 10 s.
     EXPECT_EQ(rows[i][1], i < 10 ? "release" : "full_service") << "row " << i;

@@ -1,0 +1,3 @@
+# Fixture: an empty segment list.
+name: no-segments
+segments: []
