@@ -185,6 +185,10 @@ int main(int argc, char** argv) {
   run->add_option("--scenario", run_opt.scenario_path,
                   "scenario the built-in virtual stand plays (with --can virtual)")
       ->capture_default_str();
+  run->add_option("--track", run_opt.track_path,
+                  "track file (config/tracks/*.yaml; default: the scenario's, else level tangent)");
+  run->add_option("--initial-speed-mph", run_opt.initial_speed_mph,
+                  "initial train speed, mph (default: the scenario's, else 0)");
   run->add_option("--lcm-url", run_opt.lcm_url, "LCM provider URL ('' = no LCM)")
       ->capture_default_str();
   run->add_flag("--lcm-allow-network", run_opt.lcm_allow_network,

@@ -1,5 +1,6 @@
 #include "drivers/can/brake_stand_codec.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace brake_hil::drivers::can {
@@ -10,6 +11,8 @@ constexpr int kCmdHandle = 0;
 constexpr int kCmdService = 1;
 constexpr int kCmdIndependent = 2;
 constexpr int kCmdFlags = 3;
+constexpr int kCmdPower = 4;  // bits 0-3 Throttle, bits 4-7 DynamicBrake
+constexpr int kCmdReserved = 5;
 constexpr int kCounterByte = 6;  // both STAND_COMMAND and EMULATOR_STATUS
 constexpr int kCrcByte = 7;
 constexpr int kStatusFlags = 2;
@@ -20,6 +23,14 @@ constexpr std::uint8_t kStandTimeoutBit = 0x02;
 constexpr std::uint8_t kDeadlineFaultBit = 0x04;
 constexpr std::uint8_t kEmergencyBit = 0x08;
 constexpr std::uint8_t kCounterMask = 0x0F;
+constexpr std::uint8_t kNibbleMask = 0x0F;
+
+// EMULATOR_GAUGES bit positions (little-endian uint64 of the 8 bytes).
+constexpr int kErStart = 0;
+constexpr int kBpStart = 12;
+constexpr int kMrStart = 24;
+constexpr int kLocoBcStart = 36;
+constexpr int kSpeedStart = 48;
 
 // Nearest raw step of `value / lsb`, clamped to [0, max_raw]; NaN gives 0.
 unsigned RoundClamp(double value, double lsb, unsigned max_raw) noexcept {
@@ -27,6 +38,26 @@ unsigned RoundClamp(double value, double lsb, unsigned max_raw) noexcept {
   if (!(raw > 0.0)) return 0;  // also NaN
   if (raw >= static_cast<double>(max_raw)) return max_raw;
   return static_cast<unsigned>(raw);
+}
+
+// Nearest raw step of `value / lsb`, halves away from zero, clamped to [min_raw, max_raw];
+// NaN gives 0.
+int RoundClampSigned(double value, double lsb, int min_raw, int max_raw) noexcept {
+  const double raw = std::round(value / lsb);
+  if (std::isnan(raw)) return 0;
+  if (raw <= static_cast<double>(min_raw)) return min_raw;
+  if (raw >= static_cast<double>(max_raw)) return max_raw;
+  return static_cast<int>(raw);
+}
+
+std::uint64_t GetU64(const std::uint8_t* p) noexcept {
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = (v << 8) | p[i];
+  return v;
+}
+
+void PutU64(std::uint8_t* p, std::uint64_t v) noexcept {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<std::uint8_t>((v >> (8 * i)) & 0xFFu);
 }
 
 void PutU16(std::uint8_t* p, unsigned v) noexcept {
@@ -99,6 +130,12 @@ void EncodeCommand(const StandCommand& cmd, std::uint32_t id, CanFrame* out) noe
   out->data[kCmdIndependent] = static_cast<std::uint8_t>(
       RoundClamp(cmd.independent_fraction, kFractionPerBit, kFractionRawMax));
   out->data[kCmdFlags] = cmd.bail_off ? kBailOffBit : 0;
+  // Notches go out as given up to 15 (9..15 and both nonzero are rejected by DecodeCommand).
+  const auto nibble = [](std::uint8_t v) {
+    return static_cast<std::uint8_t>(std::min<std::uint8_t>(v, kNibbleMask));
+  };
+  out->data[kCmdPower] = static_cast<std::uint8_t>(nibble(cmd.throttle_notch) |
+                                                   (nibble(cmd.dynamic_brake_notch) << 4));
   out->data[kCounterByte] = static_cast<std::uint8_t>(cmd.counter & kCounterMask);
   out->data[kCrcByte] = Crc8J1850(out->data, kCrcByte);
 }
@@ -107,9 +144,12 @@ RejectReason DecodeCommand(const CanFrame& frame, std::uint32_t id, StandCommand
   if (const RejectReason r = CheckHeader(frame, id); r != RejectReason::kNone) return r;
   if (!CrcMatches(frame)) return RejectReason::kBadCrc;
   const std::uint8_t* d = frame.data;
+  const auto throttle = static_cast<std::uint8_t>(d[kCmdPower] & kNibbleMask);
+  const auto dynamic_brake = static_cast<std::uint8_t>(d[kCmdPower] >> 4);
   if (d[kCmdHandle] > kHandleMax || d[kCmdService] > kFractionRawMax ||
-      d[kCmdIndependent] > kFractionRawMax || (d[kCmdFlags] & ~kBailOffBit) != 0 || d[4] != 0 ||
-      d[5] != 0 || (d[kCounterByte] & ~kCounterMask) != 0) {
+      d[kCmdIndependent] > kFractionRawMax || (d[kCmdFlags] & ~kBailOffBit) != 0 ||
+      throttle > kNotchMax || dynamic_brake > kNotchMax || (throttle != 0 && dynamic_brake != 0) ||
+      d[kCmdReserved] != 0 || (d[kCounterByte] & ~kCounterMask) != 0) {
     return RejectReason::kOutOfRange;
   }
   out->handle = d[kCmdHandle];
@@ -117,6 +157,8 @@ RejectReason DecodeCommand(const CanFrame& frame, std::uint32_t id, StandCommand
   out->independent_fraction = d[kCmdIndependent] * kFractionPerBit;
   out->bail_off = (d[kCmdFlags] & kBailOffBit) != 0;
   out->counter = static_cast<std::uint8_t>(d[kCounterByte] & kCounterMask);
+  out->throttle_notch = throttle;
+  out->dynamic_brake_notch = dynamic_brake;
   return RejectReason::kNone;
 }
 
@@ -135,17 +177,29 @@ RejectReason AliveCounterCheck::Check(std::uint8_t counter) noexcept {
 
 void EncodeGauges(const Gauges& g, std::uint32_t id, CanFrame* out) noexcept {
   StartFrame(id, out);
-  const double values[4] = {g.er_psig, g.bp_psig, g.mr_psig, g.loco_bc_psig};
-  for (int i = 0; i < 4; ++i) PutU16(out->data + 2 * i, RoundClamp(values[i], kPsiPerBit, 0xFFFF));
+  const auto psi = [](double value, int start) {
+    return static_cast<std::uint64_t>(RoundClamp(value, kPsiPerBit, kGaugeRawMax)) << start;
+  };
+  const int speed_raw = RoundClampSigned(g.speed_mph, kMphPerBit, kSpeedRawMin, kSpeedRawMax);
+  const std::uint64_t bits =
+      psi(g.er_psig, kErStart) | psi(g.bp_psig, kBpStart) | psi(g.mr_psig, kMrStart) |
+      psi(g.loco_bc_psig, kLocoBcStart) |
+      (static_cast<std::uint64_t>(static_cast<std::uint16_t>(speed_raw)) << kSpeedStart);
+  PutU64(out->data, bits);
 }
 
 RejectReason DecodeGauges(const CanFrame& frame, std::uint32_t id, Gauges* out) noexcept {
   if (const RejectReason r = CheckHeader(frame, id); r != RejectReason::kNone) return r;
-  const std::uint8_t* d = frame.data;
-  out->er_psig = GetU16(d + 0) * kPsiPerBit;
-  out->bp_psig = GetU16(d + 2) * kPsiPerBit;
-  out->mr_psig = GetU16(d + 4) * kPsiPerBit;
-  out->loco_bc_psig = GetU16(d + 6) * kPsiPerBit;
+  const std::uint64_t bits = GetU64(frame.data);
+  const auto psi = [bits](int start) {
+    return static_cast<double>((bits >> start) & kGaugeRawMax) * kPsiPerBit;
+  };
+  out->er_psig = psi(kErStart);
+  out->bp_psig = psi(kBpStart);
+  out->mr_psig = psi(kMrStart);
+  out->loco_bc_psig = psi(kLocoBcStart);
+  const auto speed_raw = static_cast<std::int16_t>((bits >> kSpeedStart) & 0xFFFFu);
+  out->speed_mph = speed_raw * kMphPerBit;
   return RejectReason::kNone;
 }
 

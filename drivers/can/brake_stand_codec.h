@@ -23,10 +23,24 @@ inline constexpr std::uint8_t kFrameDlc = 8;        ///< all three messages carr
 /// Scalings on the wire (the DBC's factors).
 inline constexpr double kFractionPerBit = 0.005;  ///< handle positions: 0.5 % per bit, 0..200
 inline constexpr std::uint8_t kFractionRawMax = 200;
-inline constexpr double kPsiPerBit = 0.1;       ///< gauges: 0.1 psi per bit, uint16
-inline constexpr double kCfmPerBit = 0.1;       ///< flow indicator: 0.1 standard ft3/min per bit
-inline constexpr double kGaugeMaxPsi = 6553.5;  ///< 65535 * 0.1 psi
-inline constexpr double kFlowMaxCfm = 6553.5;   ///< 65535 * 0.1 cfm
+inline constexpr double kPsiPerBit = 0.1;        ///< gauges: 0.1 psi per bit, 12-bit unsigned
+inline constexpr unsigned kGaugeRawMax = 0xFFF;  ///< 12 bits
+inline constexpr double kGaugeMaxPsi = 409.5;    ///< 4095 * 0.1 psi
+inline constexpr double kMphPerBit = 0.01;       ///< speed: 0.01 mph per bit, int16
+inline constexpr int kSpeedRawMin = -32768;      ///< int16
+inline constexpr int kSpeedRawMax = 32767;       ///< int16
+inline constexpr double kSpeedMinMph = -327.68;  ///< -32768 * 0.01 mph
+inline constexpr double kSpeedMaxMph = 327.67;   ///< 32767 * 0.01 mph
+inline constexpr double kCfmPerBit = 0.1;        ///< flow indicator: 0.1 standard ft3/min per bit
+inline constexpr double kFlowMaxCfm = 6553.5;    ///< 65535 * 0.1 cfm
+inline constexpr std::uint8_t kNotchMax = 8;     ///< throttle and dynamic brake: 0 = idle/off
+
+/// 1 mph = 0.44704 m/s exactly (international mile, 1609.344 m, per 3600 s).
+inline constexpr double kMpsPerMph = 0.44704;
+/// m/s to mph (the gauges frame's speed unit).
+constexpr double MpsToMph(double mps) { return mps / kMpsPerMph; }
+/// mph to m/s.
+constexpr double MphToMps(double mph) { return mph * kMpsPerMph; }
 
 /// Standard air for the flow indicator's "standard cubic feet per minute": dry air at 20 degC
 /// and 101.325 kPa, density 1.2041 kg/m3 (ideal gas with R = 287.05 J/(kg K):
@@ -59,14 +73,20 @@ struct StandCommand {
   double independent_fraction{0.0};  ///< independent brake handle, 0 = release, 1 = full
   bool bail_off{false};              ///< independent handle depressed (bail off)
   std::uint8_t counter{0};           ///< 4-bit alive counter, 0..15
+  /// Throttle notch 0..kNotchMax (0 = idle) and dynamic brake notch 0..kNotchMax (0 = off).
+  /// The controller interlocks them: a valid frame never has both nonzero.
+  std::uint8_t throttle_notch{0};
+  std::uint8_t dynamic_brake_notch{0};
 };
 
-/// EMULATOR_GAUGES (psi gauge, 0.1 psi per bit).
+/// EMULATOR_GAUGES: pressures psi gauge (12 bits at 0.1 psi per bit, 0..409.5) and the
+/// locomotive speed (int16 at 0.01 mph per bit, + = forward along the track, towards +s).
 struct Gauges {
   double er_psig{0.0};
   double bp_psig{0.0};
   double mr_psig{0.0};
   double loco_bc_psig{0.0};
+  double speed_mph{0.0};
 };
 
 /// EMULATOR_STATUS.
@@ -96,10 +116,14 @@ std::uint8_t Crc8J1850(const std::uint8_t* data, std::size_t n) noexcept;
 
 /// Encodes with CRC; fractions are clamped to 0..1 and rounded to the nearest 0.5 %, the
 /// counter is taken mod 16, the handle is sent as given (> kHandleMax makes a frame that
-/// DecodeCommand rejects, for tests). DLC 8.
+/// DecodeCommand rejects, for tests), and so are the notches up to 15 (a larger value is sent
+/// as 15): a notch of 9..15, or both notches nonzero, makes a frame DecodeCommand rejects.
+/// DLC 8.
 void EncodeCommand(const StandCommand& cmd, std::uint32_t id, CanFrame* out) noexcept;
-/// Checks id, DLC, CRC and ranges (not the counter sequence: see AliveCounterCheck). On
-/// kNone fills `out`.
+/// Checks id, DLC, CRC and ranges (not the counter sequence: see AliveCounterCheck). Out of
+/// range (kOutOfRange): handle > kHandleMax, a fraction > 200 raw, a notch > kNotchMax,
+/// throttle and dynamic brake both nonzero (the interlock), a reserved bit set. On kNone
+/// fills `out`.
 RejectReason DecodeCommand(const CanFrame& frame, std::uint32_t id, StandCommand* out) noexcept;
 
 /// Alive-counter supervision: a frame is accepted only if its counter is exactly the previous
@@ -115,7 +139,9 @@ class AliveCounterCheck {
   std::uint8_t last_{0};
 };
 
-/// Pressures are clamped to [0, kGaugeMaxPsi] and rounded to the nearest 0.1 psi (NaN -> 0).
+/// Pressures are clamped to [0, kGaugeMaxPsi] and rounded to the nearest 0.1 psi, the speed
+/// is clamped to [kSpeedMinMph, kSpeedMaxMph] and rounded to the nearest 0.01 mph (halves away
+/// from zero, as the DBC's physical-to-raw); NaN gives 0.
 void EncodeGauges(const Gauges& g, std::uint32_t id, CanFrame* out) noexcept;
 /// Checks id and DLC (there is no CRC and every raw value is valid).
 RejectReason DecodeGauges(const CanFrame& frame, std::uint32_t id, Gauges* out) noexcept;

@@ -34,6 +34,9 @@ struct ValveSnapshot {
   bool stand_timeout{false};
   bool deadline_fault{false};  ///< a deadline fault happened in the last second
   bool emergency{false};
+  double speed_mps{0.0};  ///< locomotive speed (speedometer), signed, + = towards +s
+  /// Power controls as applied (idle during a penalty or emergency), 0..8 each.
+  std::uint8_t throttle_notch{0}, dynamic_brake_notch{0};
 };
 
 /// One accepted stand command, as applied (published for every accepted frame, so a
@@ -49,9 +52,12 @@ struct CommandEvent {
   bool bail_off{false};
   double er_kpag{0.0};  ///< state after the step that applied it
   double bp_head_kpag{0.0};
+  std::uint8_t throttle_notch{0}, dynamic_brake_notch{0};  ///< as commanded, 0..8 each
 };
 
-/// Pipe and cars, at the publisher's highest train-channel rate.
+/// Pipe, cars and train motion, at the publisher's highest train-channel rate. Vehicles are
+/// indexed 0 = the locomotive, 1..num_cars = the cars (car k is vehicle k), so there are
+/// num_cars + 1; coupler i joins vehicle i and vehicle i + 1 (num_cars couplers).
 struct TrainSnapshot {
   std::int64_t utime{0};
   std::int64_t step{0};
@@ -64,6 +70,13 @@ struct TrainSnapshot {
   std::vector<double> car_er_kpag;  ///< emergency reservoir
   std::vector<double> car_bc_kpag;
   std::vector<std::uint8_t> car_mode;  ///< models::CcuMode value per car
+  // Motion, per vehicle (num_cars + 1, the locomotive first); + = towards +s.
+  std::vector<double> veh_s_m;            ///< position along the track (vehicle centre)
+  std::vector<double> veh_v_mps;          ///< velocity
+  std::vector<double> veh_a_mps2;         ///< acceleration
+  std::vector<double> veh_brake_force_n;  ///< retarding force of the brakes (magnitude)
+  std::vector<double> coupler_force_n;    ///< per coupler (num_cars), tension positive
+  double train_speed_mps{0.0};            ///< the train's speed (models/train defines it)
   void Resize(int num_nodes, int num_cars) {
     node_x_m.assign(num_nodes, 0.0);
     bp_kpag.assign(num_nodes, 0.0);
@@ -73,6 +86,12 @@ struct TrainSnapshot {
     car_er_kpag.assign(num_cars, 0.0);
     car_bc_kpag.assign(num_cars, 0.0);
     car_mode.assign(num_cars, 0);
+    const int num_vehicles = num_cars + 1;
+    veh_s_m.assign(num_vehicles, 0.0);
+    veh_v_mps.assign(num_vehicles, 0.0);
+    veh_a_mps2.assign(num_vehicles, 0.0);
+    veh_brake_force_n.assign(num_vehicles, 0.0);
+    coupler_force_n.assign(num_cars, 0.0);
   }
 };
 

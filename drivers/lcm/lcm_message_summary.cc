@@ -8,6 +8,7 @@
 #include "brake_hil/cars_t.hpp"
 #include "brake_hil/loop_stats_t.hpp"
 #include "brake_hil/stand_command_t.hpp"
+#include "brake_hil/train_motion_t.hpp"
 #include "brake_hil/valve_state_t.hpp"
 
 namespace brake_hil::drivers::lcm {
@@ -57,6 +58,8 @@ const char* MessageTypeName(MessageType type) {
       return "loop_stats_t";
     case MessageType::kStandCommand:
       return "stand_command_t";
+    case MessageType::kTrainMotion:
+      return "train_motion_t";
     case MessageType::kUnknown:
       break;
   }
@@ -64,9 +67,9 @@ const char* MessageTypeName(MessageType type) {
 }
 
 std::vector<std::int64_t> MessageFingerprints() {
-  return {brake_hil::valve_state_t::getHash(), brake_hil::brake_pipe_t::getHash(),
-          brake_hil::cars_t::getHash(), brake_hil::loop_stats_t::getHash(),
-          brake_hil::stand_command_t::getHash()};
+  return {brake_hil::valve_state_t::getHash(),   brake_hil::brake_pipe_t::getHash(),
+          brake_hil::cars_t::getHash(),          brake_hil::loop_stats_t::getHash(),
+          brake_hil::stand_command_t::getHash(), brake_hil::train_motion_t::getHash()};
 }
 
 MessageType IdentifyMessage(const void* data, std::size_t size) {
@@ -93,6 +96,9 @@ MessageSummary SummarizeMessage(const void* data, std::size_t size) {
       s.er_kpag = m.er_kpag;
       s.bp_head_kpag = m.bp_head_kpag;
       s.flow_kg_s = m.flow_kg_s;
+      s.speed_mps = m.speed_mps;
+      s.throttle_notch = m.throttle_notch;
+      s.dynamic_brake_notch = m.dynamic_brake_notch;
       break;
     }
     case MessageType::kBrakePipe: {
@@ -149,6 +155,25 @@ MessageSummary SummarizeMessage(const void* data, std::size_t size) {
       s.bp_head_kpag = m.bp_head_kpag;
       s.frame_utime = m.frame_utime;
       s.counter = m.counter;
+      s.throttle_notch = m.throttle_notch;
+      s.dynamic_brake_notch = m.dynamic_brake_notch;
+      break;
+    }
+    case MessageType::kTrainMotion: {
+      brake_hil::train_motion_t m{};
+      if (!DecodeExactly(data, size, &m)) break;
+      s.decoded = true;
+      s.utime = m.utime;
+      s.step = m.step;
+      s.t_s = m.t_s;
+      s.count = m.num_vehicles;
+      s.speed_mps = m.train_speed_mps;
+      if (!m.coupler_force_kn.empty()) {
+        const auto [lo, hi] =
+            std::minmax_element(m.coupler_force_kn.begin(), m.coupler_force_kn.end());
+        s.coupler_min_kn = *lo;
+        s.coupler_max_kn = *hi;
+      }
       break;
     }
     case MessageType::kUnknown:
@@ -158,18 +183,39 @@ MessageSummary SummarizeMessage(const void* data, std::size_t size) {
 }
 
 const std::vector<std::string>& SummaryColumnNames() {
-  static const std::vector<std::string> kNames = {
-      "type",         "utime",     "step",  "t_s",          "handle",          "er_kpag",
-      "bp_head_kpag", "flow_kg_s", "count", "bp_rear_kpag", "bc_rear_kpag",    "cars_emergency",
-      "frame_utime",  "counter",   "ticks", "overruns",     "deadline_faults", "late_max_s"};
+  static const std::vector<std::string> kNames = {"type",
+                                                  "utime",
+                                                  "step",
+                                                  "t_s",
+                                                  "handle",
+                                                  "er_kpag",
+                                                  "bp_head_kpag",
+                                                  "flow_kg_s",
+                                                  "count",
+                                                  "bp_rear_kpag",
+                                                  "bc_rear_kpag",
+                                                  "cars_emergency",
+                                                  "frame_utime",
+                                                  "counter",
+                                                  "ticks",
+                                                  "overruns",
+                                                  "deadline_faults",
+                                                  "late_max_s",
+                                                  "speed_mps",
+                                                  "throttle_notch",
+                                                  "dynamic_brake_notch",
+                                                  "coupler_max_kn",
+                                                  "coupler_min_kn"};
   return kNames;
 }
 
 std::vector<std::string> SummaryColumns(const MessageSummary& s) {
   const std::optional<std::int64_t> handle =
       s.handle ? std::optional<std::int64_t>(*s.handle) : std::nullopt;
-  const std::optional<std::int64_t> counter =
-      s.counter ? std::optional<std::int64_t>(*s.counter) : std::nullopt;
+  const auto wide = [](const std::optional<int>& v) {
+    return v ? std::optional<std::int64_t>(*v) : std::nullopt;
+  };
+  const std::optional<std::int64_t> counter = wide(s.counter);
   return {MessageTypeName(s.type),
           Int(s.utime),
           Int(s.step),
@@ -187,7 +233,12 @@ std::vector<std::string> SummaryColumns(const MessageSummary& s) {
           Int(s.ticks),
           Int(s.overruns),
           Int(s.deadline_faults),
-          Text(s.late_max_s, "%.6g")};
+          Text(s.late_max_s, "%.6g"),
+          Text(s.speed_mps, "%.3f"),
+          Int(wide(s.throttle_notch)),
+          Int(wide(s.dynamic_brake_notch)),
+          Text(s.coupler_max_kn, "%.3f"),
+          Text(s.coupler_min_kn, "%.3f")};
 }
 
 }  // namespace brake_hil::drivers::lcm

@@ -19,6 +19,7 @@ enum class MessageType : std::uint8_t {
   kCars,
   kLoopStats,
   kStandCommand,
+  kTrainMotion,
 };
 
 /// "valve_state_t", ..., "unknown".
@@ -28,7 +29,7 @@ const char* MessageTypeName(MessageType type);
 /// than 8 bytes).
 MessageType IdentifyMessage(const void* data, std::size_t size);
 
-/// The 64-bit fingerprints of our five types, in MessageType order (kValveState first).
+/// The 64-bit fingerprints of our six types, in MessageType order (kValveState first).
 std::vector<std::int64_t> MessageFingerprints();
 
 /// Headline values of one message; a field is empty when the type does not have it.
@@ -49,6 +50,11 @@ struct MessageSummary {
   std::optional<int> counter;                  ///< stand_command_t
   std::optional<std::int64_t> ticks, overruns, deadline_faults;  ///< loop_stats_t
   std::optional<double> late_max_s;                              ///< loop_stats_t
+  /// valve_state_t: the locomotive's speed; train_motion_t: train_speed_mps.
+  std::optional<double> speed_mps;
+  std::optional<int> throttle_notch, dynamic_brake_notch;  ///< valve / stand_command_t
+  /// train_motion_t: largest coupler tension and compression (most negative), kN.
+  std::optional<double> coupler_max_kn, coupler_min_kn;
 };
 
 /// Identifies and decodes `data`. Never throws: a malformed payload (wrong length, negative
@@ -57,11 +63,15 @@ MessageSummary SummarizeMessage(const void* data, std::size_t size);
 
 /// Names of the summary columns, in the order SummaryColumns() returns them:
 /// type,utime,step,t_s,handle,er_kpag,bp_head_kpag,flow_kg_s,count,bp_rear_kpag,bc_rear_kpag,
-/// cars_emergency,frame_utime,counter,ticks,overruns,deadline_faults,late_max_s
+/// cars_emergency,frame_utime,counter,ticks,overruns,deadline_faults,late_max_s,speed_mps,
+/// throttle_notch,dynamic_brake_notch,coupler_max_kn,coupler_min_kn (new columns go at the
+/// end, so column numbers in scripts stay valid). count is nodes, cars, histogram bins or
+/// (train_motion_t) vehicles.
 const std::vector<std::string>& SummaryColumnNames();
 
 /// The summary's values as text: empty for absent fields, pressures and t_s with 3 decimals
-/// (1 Pa, 1 ms), flow and lateness with 6 significant digits.
+/// (1 Pa, 1 ms), speed with 3 decimals (1 mm/s), coupler forces with 3 (1 N), flow and
+/// lateness with 6 significant digits.
 std::vector<std::string> SummaryColumns(const MessageSummary& summary);
 
 }  // namespace brake_hil::drivers::lcm

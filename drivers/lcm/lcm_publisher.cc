@@ -15,6 +15,7 @@
 #include "brake_hil/cars_t.hpp"
 #include "brake_hil/loop_stats_t.hpp"
 #include "brake_hil/stand_command_t.hpp"
+#include "brake_hil/train_motion_t.hpp"
 #include "brake_hil/valve_state_t.hpp"
 
 namespace brake_hil::drivers::lcm {
@@ -95,6 +96,15 @@ std::string ReadProcNetRoute(std::string* error) {
   return text.str();
 }
 
+constexpr double kKnPerN = 1e-3;
+
+// `to` = `from` * kKnPerN, element by element (reuses capacity).
+void CopyNToKn(const std::vector<double>& from, std::vector<double>* to) {
+  to->resize(from.size());
+  std::transform(from.begin(), from.end(), to->begin(),
+                 [](double newtons) { return newtons * kKnPerN; });
+}
+
 template <typename To, typename From>
 void CopyConverted(const std::vector<From>& from, std::vector<To>* to) {
   to->resize(from.size());
@@ -106,8 +116,8 @@ void CopyConverted(const std::vector<From>& from, std::vector<To>* to) {
 
 ChannelNames ChannelNames::Resolved() const {
   ChannelNames resolved = *this;
-  for (std::string* name :
-       {&resolved.valve, &resolved.pipe, &resolved.cars, &resolved.stats, &resolved.command}) {
+  for (std::string* name : {&resolved.valve, &resolved.pipe, &resolved.cars, &resolved.stats,
+                            &resolved.command, &resolved.motion}) {
     *name += suffix;
   }
   resolved.suffix.clear();
@@ -248,13 +258,14 @@ struct LcmPublisher::Impl {
   brake_hil::cars_t cars{};
   brake_hil::loop_stats_t stats{};
   brake_hil::stand_command_t command{};
+  brake_hil::train_motion_t motion{};
 };
 
 std::unique_ptr<LcmPublisher> LcmPublisher::Create(const std::string& url,
                                                    const ChannelNames& names, std::string* error) {
   const ChannelNames resolved = names.Resolved();
-  for (const std::string* name :
-       {&resolved.valve, &resolved.pipe, &resolved.cars, &resolved.stats, &resolved.command}) {
+  for (const std::string* name : {&resolved.valve, &resolved.pipe, &resolved.cars, &resolved.stats,
+                                  &resolved.command, &resolved.motion}) {
     if (!ValidChannelName(*name)) {
       SetError(error, "LCM channel name '" + *name +
                           "' is invalid: use letters, digits and _ . / - only (subscriptions "
@@ -319,6 +330,9 @@ bool LcmPublisher::PublishValve(const ValveSnapshot& v) {
   m.stand_timeout = v.stand_timeout;
   m.deadline_fault = v.deadline_fault;
   m.emergency = v.emergency;
+  m.speed_mps = v.speed_mps;
+  m.throttle_notch = static_cast<std::int8_t>(v.throttle_notch);
+  m.dynamic_brake_notch = static_cast<std::int8_t>(v.dynamic_brake_notch);
   return Send(names_.valve, m);
 }
 
@@ -360,6 +374,30 @@ bool LcmPublisher::PublishTrain(const TrainSnapshot& t, bool pipe, bool cars) {
     ok = Send(names_.cars, c) && ok;
   }
   return ok;
+}
+
+bool LcmPublisher::PublishMotion(const TrainSnapshot& t) {
+  const std::size_t vehicles = t.veh_v_mps.size();
+  const std::size_t couplers = t.coupler_force_n.size();
+  if (t.veh_s_m.size() != vehicles || t.veh_a_mps2.size() != vehicles ||
+      t.veh_brake_force_n.size() != vehicles || couplers != (vehicles == 0 ? 0 : vehicles - 1) ||
+      vehicles > 0x7FFFFFFF) {
+    ++publish_errors_;
+    return false;
+  }
+  brake_hil::train_motion_t& m = impl_->motion;
+  m.utime = t.utime;
+  m.step = t.step;
+  m.t_s = t.t_s;
+  m.num_vehicles = static_cast<std::int32_t>(vehicles);
+  m.s_m = t.veh_s_m;  // copy-assignment reuses capacity
+  m.v_mps = t.veh_v_mps;
+  m.a_mps2 = t.veh_a_mps2;
+  CopyNToKn(t.veh_brake_force_n, &m.brake_force_kn);
+  m.num_couplers = static_cast<std::int32_t>(couplers);
+  CopyNToKn(t.coupler_force_n, &m.coupler_force_kn);
+  m.train_speed_mps = t.train_speed_mps;
+  return Send(names_.motion, m);
 }
 
 bool LcmPublisher::PublishStats(const LoopStats& s) {
@@ -421,6 +459,8 @@ bool LcmPublisher::PublishCommand(const CommandEvent& e) {
   m.bail_off = e.bail_off;
   m.er_kpag = e.er_kpag;
   m.bp_head_kpag = e.bp_head_kpag;
+  m.throttle_notch = static_cast<std::int8_t>(e.throttle_notch);
+  m.dynamic_brake_notch = static_cast<std::int8_t>(e.dynamic_brake_notch);
   return Send(names_.command, m);
 }
 

@@ -18,7 +18,7 @@ class LCM;
 
 namespace brake_hil::drivers::lcm {
 
-/// Channel names of the five messages. `suffix` is appended to every name (e.g. "_ALT", to
+/// Channel names of the six messages. `suffix` is appended to every name (e.g. "_ALT", to
 /// run two emulators on one bus); names may use only [A-Za-z0-9_./-] because LCM
 /// subscriptions are anchored regexes.
 struct ChannelNames {
@@ -27,6 +27,7 @@ struct ChannelNames {
   std::string cars = "BRAKE_HIL_CARS";        ///< brake_hil.cars_t
   std::string stats = "BRAKE_HIL_STATS";      ///< brake_hil.loop_stats_t
   std::string command = "BRAKE_HIL_COMMAND";  ///< brake_hil.stand_command_t
+  std::string motion = "BRAKE_HIL_MOTION";    ///< brake_hil.train_motion_t
   std::string suffix;
 
   /// The names with the suffix applied (and `suffix` empty).
@@ -75,6 +76,10 @@ class LcmPublisher {
   bool PublishTrain(const TrainSnapshot& train);
   /// Publishes only the channels asked for (each at its own rate).
   bool PublishTrain(const TrainSnapshot& train, bool pipe, bool cars);
+  /// Publishes train_motion_t (forces converted from N to kN). Fails if the per-vehicle
+  /// vectors have different sizes or there is not exactly one coupler fewer than vehicles
+  /// (none for no vehicles).
+  bool PublishMotion(const TrainSnapshot& train);
   bool PublishStats(const LoopStats& stats);
   bool PublishCommand(const CommandEvent& command);
 

@@ -192,6 +192,18 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
     u.bp_gauge_pa = system_->bp_head_pa() - system_->valve().params().atmosphere_pa;
     loco_->Step(u, &loco_state_);
   }
+  if (dyn_ != nullptr) {
+    const drivers::can::StandCommand& cmd = supervisor_->stand_command();
+    const bool cut = supervisor_->penalty_active() ||
+                     system_->handle().position == models::HandlePosition::kEmergency;
+    dyn_->set_power(models::AllowedThrottle(cmd.throttle_notch, cut), cmd.dynamic_brake_notch);
+    models::FillCylinderPressures(*system_, loco_ != nullptr ? loco_state_.bc_pa : 0.0, dyn_);
+    if (dyn_->Step() != models::StepStatus::kOk) {
+      error_ = LoopError::kNonFinite;
+      error_step_ = k;
+      return false;
+    }
+  }
 
   // 4. Publish.
   if (rings_.valve != nullptr) {
@@ -259,6 +271,11 @@ void HilLoop::FillValve(std::int64_t utime, drivers::ValveSnapshot* v) const noe
   v->stand_timeout = supervisor_->stand_timeout();
   v->deadline_fault = DeadlineFaultRecent();
   v->emergency = h.position == models::HandlePosition::kEmergency;
+  if (dyn_ != nullptr) {
+    v->speed_mps = dyn_->v_mps(0);
+    v->throttle_notch = static_cast<std::uint8_t>(dyn_->throttle_notch());
+    v->dynamic_brake_notch = static_cast<std::uint8_t>(dyn_->dynamic_brake_notch());
+  }
 }
 
 void HilLoop::FillTrain(std::int64_t utime, drivers::TrainSnapshot* t) const noexcept {
@@ -281,6 +298,17 @@ void HilLoop::FillTrain(std::int64_t utime, drivers::TrainSnapshot* t) const noe
     t->car_er_kpag[c] = PaAbsToKpag(x.er_pa);
     t->car_bc_kpag[c] = PaAbsToKpag(x.bc_pa);
     t->car_mode[c] = static_cast<std::uint8_t>(s.car_discrete(c).mode);
+  }
+  if (dyn_ != nullptr) {
+    const int nv = std::min(dyn_->num_vehicles(), static_cast<int>(t->veh_s_m.size()));
+    for (int i = 0; i < nv; ++i) {
+      t->veh_s_m[i] = dyn_->s_m(i);
+      t->veh_v_mps[i] = dyn_->v_mps(i);
+      t->veh_a_mps2[i] = dyn_->a_mps2(i);
+      t->veh_brake_force_n[i] = dyn_->ShoeForceN(i);
+    }
+    for (int j = 0; j + 1 < nv; ++j) t->coupler_force_n[j] = dyn_->CouplerForceN(j);
+    t->train_speed_mps = dyn_->v_mps(0);
   }
 }
 

@@ -9,6 +9,7 @@
 #include "drivers/common/hil_snapshot.h"
 #include "models/air_brake/air_brake_system.h"
 #include "models/loco_brake/loco_brake.h"
+#include "models/train/train_dynamics.h"
 #include "rt/loop/clock.h"
 #include "rt/loop/spsc_ring.h"
 #include "rt/loop/stand_supervisor.h"
@@ -139,6 +140,13 @@ class HilLoop {
   /// without it the loco cylinder gauge reads 0. Call before Start().
   void set_loco_brake(const models::LocoBrake* brake) noexcept;
   const models::LocoBrakeState& loco_brake_state() const noexcept { return loco_state_; }
+  /// Adds the train's longitudinal dynamics, stepped in the same tick after the air brake and
+  /// the locomotive brake (cylinder pressures from both, models::FillCylinderPressures) with
+  /// the stand's throttle / dynamic brake notches (throttle idle during a penalty or
+  /// emergency). Must have num_cars + 1 vehicles. Optional: without it the speed reads 0 and
+  /// the motion vectors of TrainSnapshot stay 0. Call before Start().
+  void set_train_dynamics(models::TrainDynamics* dynamics) noexcept { dyn_ = dynamics; }
+  const models::TrainDynamics* train_dynamics() const noexcept { return dyn_; }
   /// The statistics as published once a second, now (for the exit summary).
   void FillFinalStats(std::int64_t utime, drivers::LoopStats* s) const noexcept {
     FillStats(utime, s);
@@ -155,6 +163,7 @@ class HilLoop {
   LoopClock* clock_;
   StandSupervisor* supervisor_;
   const models::LocoBrake* loco_{nullptr};
+  models::TrainDynamics* dyn_{nullptr};
   models::LocoBrakeState loco_state_{};
   HilLoopRings rings_;
   HilLoopOptions options_;

@@ -81,6 +81,8 @@ bool StandSupervisor::Process(const CanFrame& frame, std::int64_t now_ns,
     event->service_fraction = cmd.service_fraction;
     event->independent_fraction = cmd.independent_fraction;
     event->bail_off = cmd.bail_off;
+    event->throttle_notch = cmd.throttle_notch;
+    event->dynamic_brake_notch = cmd.dynamic_brake_notch;
   }
   return true;
 }

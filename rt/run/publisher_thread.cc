@@ -119,6 +119,8 @@ void PublisherThread::Drain() {
       const bool cars = Due(t->t_s, Period(options_.cars_hz), &next_cars_t_);
       const bool pipe = Due(t->t_s, Period(options_.pipe_hz), &next_pipe_t_);
       if (lcm_ != nullptr && (cars || pipe)) count(lcm_->PublishTrain(*t, pipe, cars));
+      // BRAKE_HIL_MOTION rides on the cars' schedule (--cars-hz).
+      if (lcm_ != nullptr && cars) count(lcm_->PublishMotion(*t));
       if (options_.rear_car >= 0 && options_.rear_car < static_cast<int>(t->car_bp_kpag.size())) {
         // Keep what the status line shows (copying the whole snapshot is not needed).
         train_.t_s = t->t_s;
@@ -153,6 +155,7 @@ void PublisherThread::SendCan(std::int64_t now_ns) {
     g.bp_psig = valve_.bp_head_kpag / kKpaPerPsi;
     g.mr_psig = valve_.mr_kpag / kKpaPerPsi;
     g.loco_bc_psig = valve_.loco_bc_kpag / kKpaPerPsi;
+    g.speed_mph = can::MpsToMph(valve_.speed_mps);  // saturates to +-327.67 mph on the wire
     can::CanFrame f;
     can::EncodeGauges(g, options_.gauges_id, &f);
     if (can_tx_->Write(f)) {
@@ -183,11 +186,14 @@ void PublisherThread::Print() {
   const drivers::ValveSnapshot& v = valve_;
   std::fprintf(status_out_,
                "t=%7.2f s %-13s ER %5.1f BP %5.1f psig | rear car BP %5.1f BC %5.1f | loco BC "
-               "%5.1f%s%s",
+               "%5.1f | %6.1f mph",
                v.t_s, HandleShort(v.handle), v.er_kpag / kKpaPerPsi, v.bp_head_kpag / kKpaPerPsi,
                train_.car_bp_kpag.empty() ? 0.0 : train_.car_bp_kpag[0] / kKpaPerPsi,
                train_.car_bc_kpag.empty() ? 0.0 : train_.car_bc_kpag[0] / kKpaPerPsi,
-               v.loco_bc_kpag / kKpaPerPsi, v.penalty_active ? " PENALTY" : "",
+               v.loco_bc_kpag / kKpaPerPsi, drivers::can::MpsToMph(v.speed_mps));
+  if (v.throttle_notch != 0) std::fprintf(status_out_, " N%d", v.throttle_notch);
+  if (v.dynamic_brake_notch != 0) std::fprintf(status_out_, " DB%d", v.dynamic_brake_notch);
+  std::fprintf(status_out_, "%s%s", v.penalty_active ? " PENALTY" : "",
                v.stand_timeout ? " STAND-TIMEOUT" : "");
   if (have_stats_ && stats_.can_link_state != 0) {
     static const char* const kLink[] = {"up", "DOWN", "BUS-OFF", "ERROR-PASSIVE"};

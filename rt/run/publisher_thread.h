@@ -22,7 +22,7 @@ namespace brake_hil::rt {
 /// Rates of the outputs (Hz for LCM channels, periods for the CAN frames to the stand).
 struct PublisherOptions {
   double valve_hz{50.0};
-  double cars_hz{50.0};
+  double cars_hz{50.0};  ///< BRAKE_HIL_CARS and BRAKE_HIL_MOTION (one schedule)
   double pipe_hz{20.0};
   double stats_hz{1.0};
   std::uint32_t gauges_id{0x310};
@@ -39,7 +39,8 @@ struct PublisherOptions {
 };
 
 /// The non-real-time side: drains the loop's rings and publishes them over LCM at the
-/// configured per-channel rates, sends the gauge and status frames back to the stand, and
+/// configured per-channel rates (the motion channel at the cars' rate), sends the gauge
+/// (with the locomotive speed, m/s to mph here) and status frames back to the stand, and
 /// prints a status line once a second. Nothing here can slow the loop: the rings drop (and
 /// count) when this thread falls behind; LCM send errors and CAN TX errors are counted.
 class PublisherThread {

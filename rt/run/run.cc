@@ -21,11 +21,13 @@
 #include "drivers/lcm/lcm_publisher.h"
 #include "models/air_brake/air_brake_system.h"
 #include "models/common/units.h"
+#include "models/train/train_dynamics.h"
 #include "rt/loop/clock.h"
 #include "rt/loop/hil_loop.h"
 #include "rt/loop/stand_supervisor.h"
 #include "rt/run/rt_setup.h"
 #include "rt/run/virtual_stand_source.h"
+#include "rt/sim/simulate.h"
 
 namespace brake_hil::rt {
 namespace {
@@ -197,6 +199,23 @@ int RunHil(const RunOptions& o) {
   if (!o.lcm_url.empty() && !drivers::lcm::ValidateLcmUrl(o.lcm_url, o.lcm_allow_network, &error))
     BadFlag("--lcm-url", error);
 
+  // Track and train motion.
+  config::Scenario track_from;
+  if (!o.track_path.empty()) {
+    track_from.track_file = o.track_path;
+  } else if (scenario) {
+    track_from.track_file = scenario->track_file;
+  }
+  const models::Track track(TrackForScenario(track_from));
+  double initial_speed_mps = scenario ? scenario->initial_speed_mps : 0.0;
+  const double start_position_m = scenario ? scenario->start_position_m : 0.0;
+  if (!std::isnan(o.initial_speed_mph)) {
+    if (!(std::abs(o.initial_speed_mph) <= 150.0))
+      BadFlag("--initial-speed-mph", "must be within +-150 mph, got " + Num(o.initial_speed_mph));
+    initial_speed_mps = o.initial_speed_mph * 0.44704;
+  }
+  auto dynamics = std::make_unique<models::TrainDynamics>(train.dynamics, &track);
+
   // ---- Model. -------------------------------------------------------------------------------
   auto system = std::make_unique<models::AirBrakeSystem>(train.air_brake);
   system->SetCharged();
@@ -320,6 +339,8 @@ int RunHil(const RunOptions& o) {
 
   const models::LocoBrake loco_brake(train.loco_brake, step_s);
   loop.set_loco_brake(&loco_brake);
+  dynamics->SetInitial(start_position_m, initial_speed_mps);
+  loop.set_train_dynamics(dynamics.get());
 
   std::printf(
       "brake-hil run: %s (%d cars, %d nodes), stand on %s, LCM %s, period %.3f ms, "

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <string>
 
 #include "rt/run/publisher_thread.h"
@@ -13,7 +14,11 @@ struct RunOptions {
   std::string can_map_path;   ///< config/can/can-map.yaml
   std::string can_interface;  ///< "virtual" = the built-in virtual stand, else e.g. vcan0
   std::string scenario_path;  ///< what the built-in virtual stand plays
-  std::string lcm_url;        ///< "" = no LCM
+  /// Track file; "" = the virtual stand scenario's track, else a level tangent.
+  std::string track_path;
+  /// Initial train speed, mph; NaN = the virtual stand scenario's (else 0).
+  double initial_speed_mph{std::numeric_limits<double>::quiet_NaN()};
+  std::string lcm_url;  ///< "" = no LCM
   bool lcm_allow_network{false};
   double period_ms{1.0};
   double budget_us{500.0};

@@ -22,9 +22,14 @@ int VirtualStandSource::Read(can::CanFrame* out, int max, std::int64_t now_ns) n
     if (due_ns > now_ns) break;
     const double t_s = static_cast<double>(next_k_ * period_ns_) * 1e-9;
     const models::HandleCommand h = config::HandleAt(scenario_, t_s);
+    const config::PowerCommand p = config::PowerAt(scenario_, t_s);
     can::StandCommand cmd;
     cmd.handle = static_cast<std::uint8_t>(h.position);
     cmd.service_fraction = h.service_fraction;
+    // The loader keeps notches in 0..8 and never both nonzero (the interlock), so the frame
+    // is valid.
+    cmd.throttle_notch = static_cast<std::uint8_t>(p.throttle_notch);
+    cmd.dynamic_brake_notch = static_cast<std::uint8_t>(p.dynamic_brake_notch);
     cmd.counter = counter_;
     can::EncodeCommand(cmd, id_, &out[n]);
     out[n].rx_time_ns = due_ns + epoch_offset_ns_;

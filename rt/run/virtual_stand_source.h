@@ -10,8 +10,9 @@ namespace brake_hil::rt {
 /// The built-in virtual stand: a CanSource that produces the STAND_COMMAND frames a stand
 /// would send (same codec, alive counter and CRC as on the wire) from a scenario file, so the
 /// loop runs end to end without a CAN interface. Frame k is due at start + k * period; its
-/// handle is config::HandleAt(scenario, k * period); after the scenario ends the stand keeps
-/// sending its last position. Read() is real-time safe (no allocation, no syscall).
+/// handle is config::HandleAt(scenario, k * period) and its throttle / dynamic brake notches
+/// config::PowerAt(scenario, k * period); after the scenario ends the stand keeps sending its
+/// last command. Read() is real-time safe (no allocation, no syscall).
 class VirtualStandSource final : public drivers::can::CanSource {
  public:
   /// `start_ns` is the loop's monotonic time of scenario t = 0; `epoch_offset_ns` converts

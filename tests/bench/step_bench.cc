@@ -7,6 +7,12 @@
 //   replayed from a snapshot as often as the iteration count needs. Counters: items/s
 //   (steps/s), per_car (CPU time per step and car, shown in ns; same clock as items/s),
 //   nodes and t_start_s.
+// BM_FullStep/CARS/TRACK: one tick's physics with train dynamics (issue 4): AirBrakeSystem::
+//   Step(), the locomotive brake, FillCylinderPressures and TrainDynamics::Step(), for freight-100
+//   resized to CARS cars (1 element per car) in the same active full-service state, the train
+//   moving at 40 mph with its brakes applying. TRACK 0 = level tangent, 1 = hilly-curve.yaml
+//   with the train on the curve and its spirals (the dearest queries). Counters as above.
+// BM_TrainDynamicsStep/CARS: TrainDynamics::Step() alone in that state (level track).
 // BM_SimulateFullService: the whole `brake-hil simulate` full-service run (freight-100,
 //   config/scenarios/full-service.yaml) without CSV output. Counter: realtime_ratio
 //   (simulated s / wall s).
@@ -26,8 +32,12 @@
 #include <vector>
 
 #include "config/loader/scenario.h"
+#include "config/loader/track_config.h"
 #include "config/loader/train_config.h"
 #include "models/air_brake/air_brake_system.h"
+#include "models/loco_brake/loco_brake.h"
+#include "models/train/track.h"
+#include "models/train/train_dynamics.h"
 #include "rt/sim/simulate.h"
 #include "tests/bench/warm_up.h"
 
@@ -135,6 +145,147 @@ double Min(const std::vector<double>& v) { return *std::min_element(v.begin(), v
 BENCHMARK(BM_CoupledStep)
     ->Apply(CoupledStepArgs)
     ->Unit(benchmark::kNanosecond)
+    ->ComputeStatistics("min", Min);
+
+// Air brake in its active state plus a moving train on `track_kind`'s track.
+struct ActiveMotion {
+  std::unique_ptr<models::Track> track;
+  std::unique_ptr<models::TrainDynamics> dynamics;
+  std::unique_ptr<models::LocoBrake> loco;
+  models::LocoBrakeState loco_state{};
+  std::string error;
+};
+
+const ActiveMotion& GetActiveMotion(int cars, int track_kind) {
+  static std::map<std::pair<int, int>, ActiveMotion> cache;
+  auto it = cache.find({cars, track_kind});
+  if (it != cache.end()) return it->second;
+  ActiveMotion& a = cache[{cars, track_kind}];
+  const ActiveTrain& air = GetActiveTrain(cars, 1);
+  if (!air.system) {
+    a.error = air.error;
+    return a;
+  }
+  cfg::TrainConfig train = cfg::LoadTrain(kTrain);
+  cfg::ResizeTrain(&train, cars, 1);
+  models::TrackParams tp;
+  double head_s = 0.0;
+  if (track_kind == 0) {
+    tp.segments.push_back({models::TrackSegmentType::kTangent, 20000.0});
+  } else {
+    tp = cfg::LoadTrack(kSourceDir + "/config/tracks/hilly-curve.yaml");
+    // Head near the end of the first curve's exit spiral so the train spans spiral, curve and
+    // spiral (found from the file: the first curve segment).
+    double s = tp.s_begin_m;
+    for (const auto& seg : tp.segments) {
+      s += seg.length_m;
+      if (seg.type == models::TrackSegmentType::kCurve) break;
+    }
+    head_s = s + 100.0;
+  }
+  a.track = std::make_unique<models::Track>(tp);
+  a.dynamics = std::make_unique<models::TrainDynamics>(train.dynamics, a.track.get());
+  a.dynamics->SetInitial(head_s, 40.0 * 0.44704);
+  a.loco = std::make_unique<models::LocoBrake>(train.loco_brake, train.air_brake.step_s);
+  const double atm = air.system->valve().params().atmosphere_pa;
+  a.loco_state = a.loco->Charged(air.system->bp_head_pa() - atm);
+  // 1 s of motion with the cylinders as they are, so the couplers carry load.
+  for (int k = 0; k < 1000; ++k) {
+    models::FillCylinderPressures(*air.system, a.loco_state.bc_pa, a.dynamics.get());
+    if (a.dynamics->Step() != models::StepStatus::kOk) {
+      a.error = "non-finite train state during the warm-up";
+      return a;
+    }
+  }
+  return a;
+}
+
+void BM_FullStep(benchmark::State& state) {
+  const int cars = static_cast<int>(state.range(0));
+  const int track_kind = static_cast<int>(state.range(1));
+  const ActiveTrain& active = GetActiveTrain(cars, 1);
+  const ActiveMotion& motion = GetActiveMotion(cars, track_kind);
+  if (!active.system || !motion.dynamics) {
+    state.SkipWithError(!active.system ? active.error.c_str() : motion.error.c_str());
+    return;
+  }
+  auto system = std::make_unique<models::AirBrakeSystem>(*active.system);
+  auto dynamics = std::make_unique<models::TrainDynamics>(*motion.dynamics);
+  models::LocoBrakeState loco_state = motion.loco_state;
+  const double atm = system->valve().params().atmosphere_pa;
+  bool ok = true;
+  std::int64_t in_window = 0;
+  for (auto _ : state) {
+    if (in_window == kStepsPerWindow) {
+      state.PauseTiming();
+      *system = *active.system;
+      *dynamics = *motion.dynamics;
+      loco_state = motion.loco_state;
+      in_window = 0;
+      state.ResumeTiming();
+    }
+    // The real-time tick's order (rt/loop/hil_loop.cc).
+    ok = ok && system->Step() == models::StepStatus::kOk;
+    models::LocoBrakeInput u;
+    u.bp_gauge_pa = system->bp_head_pa() - atm;
+    motion.loco->Step(u, &loco_state);
+    models::FillCylinderPressures(*system, loco_state.bc_pa, dynamics.get());
+    ok = ok && dynamics->Step() == models::StepStatus::kOk;
+    ++in_window;
+    benchmark::ClobberMemory();
+  }
+  if (!ok) {
+    state.SkipWithError("non-finite state while timing");
+    return;
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["per_car"] =
+      benchmark::Counter(static_cast<double>(cars), benchmark::Counter::kIsIterationInvariantRate |
+                                                        benchmark::Counter::kInvert);
+}
+
+void FullStepArgs(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"cars", "track"});
+  for (int cars : {10, 50, 100, 200, 500, 1000}) b->Args({cars, 0});
+  b->Args({100, 1});
+}
+
+BENCHMARK(BM_FullStep)
+    ->Apply(FullStepArgs)
+    ->Unit(benchmark::kMicrosecond)
+    ->ComputeStatistics("min", Min);
+
+void BM_TrainDynamicsStep(benchmark::State& state) {
+  const int cars = static_cast<int>(state.range(0));
+  const ActiveMotion& motion = GetActiveMotion(cars, 0);
+  if (!motion.dynamics) {
+    state.SkipWithError(motion.error.c_str());
+    return;
+  }
+  auto dynamics = std::make_unique<models::TrainDynamics>(*motion.dynamics);
+  bool ok = true;
+  std::int64_t in_window = 0;
+  for (auto _ : state) {
+    if (in_window == kStepsPerWindow) {
+      state.PauseTiming();
+      *dynamics = *motion.dynamics;
+      in_window = 0;
+      state.ResumeTiming();
+    }
+    ok = ok && dynamics->Step() == models::StepStatus::kOk;
+    ++in_window;
+    benchmark::ClobberMemory();
+  }
+  if (!ok) state.SkipWithError("non-finite state while timing");
+  state.SetItemsProcessed(state.iterations());
+}
+
+BENCHMARK(BM_TrainDynamicsStep)
+    ->ArgName("cars")
+    ->Arg(10)
+    ->Arg(100)
+    ->Arg(1000)
+    ->Unit(benchmark::kMicrosecond)
     ->ComputeStatistics("min", Min);
 
 void BM_SimulateFullService(benchmark::State& state) {

@@ -57,7 +57,7 @@ TEST(LoadDbc, ShippedBrakeStand) {
   EXPECT_EQ(cmd->name, "STAND_COMMAND");
   EXPECT_EQ(db.FindMessageByName("STAND_COMMAND"), cmd);
   EXPECT_EQ(db.FindMessage(0x210, true), nullptr);  // there is no 29-bit 0x210
-  EXPECT_EQ(cmd->signals.size(), 6u);
+  EXPECT_EQ(cmd->signals.size(), 8u);
   const DbcSignal* pos = cmd->FindSignal("ServiceZonePosition");
   ASSERT_NE(pos, nullptr);
   EXPECT_EQ(pos->start_bit, 8);
@@ -72,6 +72,19 @@ TEST(LoadDbc, ShippedBrakeStand) {
     for (const auto& s : m.signals) EXPECT_FALSE(s.comment.empty()) << m.name << "." << s.name;
   }
   EXPECT_EQ(db.FindMessage(0x311)->FindSignal("PenaltyActive")->ValueName(1)->compare("Active"), 0);
+  // The gauges' speed: the one signed signal, with a negative minimum.
+  const DbcSignal* speed = db.FindMessage(0x310)->FindSignal("Speed");
+  ASSERT_NE(speed, nullptr);
+  EXPECT_TRUE(speed->is_signed);
+  EXPECT_TRUE(speed->little_endian);
+  EXPECT_EQ(speed->start_bit, 48);
+  EXPECT_EQ(speed->length, 16);
+  EXPECT_DOUBLE_EQ(speed->factor, 0.01);
+  EXPECT_DOUBLE_EQ(speed->minimum, -327.68);
+  EXPECT_DOUBLE_EQ(speed->maximum, 327.67);
+  EXPECT_EQ(speed->unit, "mph");
+  const std::uint8_t backwards[8] = {0, 0, 0, 0, 0, 0, 0x2E, 0xFB};  // raw -1234
+  EXPECT_NEAR(DecodeSignal(*speed, backwards), -12.34, 1e-12);
 }
 
 // ------------------------------------------------------------------------------------------

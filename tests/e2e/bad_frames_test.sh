@@ -15,14 +15,17 @@
 #   dlc0      no data                                               -> rejected: length
 #   handle7   handle 7 (no such position), CRC right                -> rejected: range
 #   zone201   service zone 100.5 %, CRC right                       -> rejected: range
-#   reserved  emergency with reserved byte 4 set, CRC right         -> rejected: range
+#   reserved  emergency with reserved byte 5 set, CRC right         -> rejected: range
+#   notch9    emergency with throttle notch 9 (byte 4), CRC right   -> rejected: range
+#   interlock emergency with throttle 1 and dynamic brake 1          -> rejected: range
 #   repeat    emergency with the counter just accepted, CRC right   -> rejected: counter
 #   skip      emergency, counter + 8, CRC right                     -> rejected: counter, and
 #             the next valid frame too (the reference follows the latest CRC-valid frame)
 #   ext       extended ID 0x00000210, a valid next-counter emergency -> kernel filter
 #   rtr       remote frame 0x210                                    -> kernel filter
 #   id211     0x211, a valid next-counter emergency                 -> kernel filter
-# At the same time virtual-stand --corrupt crc|dlc|range sends 25 emergency frames each and
+# At the same time virtual-stand --corrupt crc|dlc|range|notch|interlock sends 25 emergency
+# frames each and
 # cangen sends other IDs. brake-hil's RX socket has a kernel filter for 0x210 (standard,
 # data), so other IDs never reach the loop: can_other_ids is expected to be 0.
 #
@@ -33,7 +36,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/e2e_lib.sh" bad_frames "$@"
 cars=20  # the loop's input checks are under test, not the train: a cheap tick
 # --valve-hz 1000: every step's valve message is checked. --max-catchup 1000: catch up after
 # UML's stalls rather than resync (as in penalty_test.sh).
-kinds=(crc dlc7 dlc0 handle7 zone201 reserved repeat skip ext rtr id211)
+kinds=(crc dlc7 dlc0 handle7 zone201 reserved notch9 interlock repeat skip ext rtr id211)
 rounds=3
 first_injection=150  # valid frame index (3 s in): brake-hil is up by then (checked below)
 n_valid=$((first_injection + 5 * ${#kinds[@]} * rounds + 100))
@@ -67,7 +70,9 @@ emergency_v() {
         dlc0) f="210#" ;;
         handle7) hex8_v 07 00 00 00 00 00 "$nh"; f="210#$hex8" ;;
         zone201) hex8_v 02 C9 00 00 00 00 "$nh"; f="210#$hex8" ;;
-        reserved) hex8_v 06 00 00 00 01 00 "$nh"; f="210#$hex8" ;;
+        reserved) hex8_v 06 00 00 00 00 01 "$nh"; f="210#$hex8" ;;
+        notch9) hex8_v 06 00 00 00 09 00 "$nh"; f="210#$hex8" ;;
+        interlock) hex8_v 06 00 00 00 11 00 "$nh"; f="210#$hex8" ;;
         repeat) emergency_v $c; f="210#$hex8" ;;
         skip) emergency_v $((c + 8)); f="210#$hex8" ;;
         ext) f="00000210#$e" ;;
@@ -89,7 +94,7 @@ tx0=$(cat /sys/class/net/vcan0/statistics/tx_packets)
 # Noise beside the stand: virtual-stand's own faulty frames (25 emergency commands each, on
 # 0x210 with a proper counter sequence) and cangen on other IDs (every 5 ms, 300 each).
 corrupt_pids=()
-for k in crc dlc range; do
+for k in crc dlc range notch interlock; do
   bg "corrupt_$k" "$stand" --can vcan0 --once emergency --count 25 --corrupt $k
   corrupt_pids+=("$bg_pid")
 done
@@ -97,7 +102,7 @@ for id in 5A5 211 20F 000; do bg "cangen_$id" cangen vcan0 -I $id -L 8 -g 5 -n 3
 bg cangen_ext cangen vcan0 -e -I 10000210 -L 8 -g 5 -n 300
 wait "$player_pid" || fail "canplayer exited $?: $(cat "$tmp/canplayer.err")"
 for p in "${corrupt_pids[@]}"; do wait "$p"; done  # their summaries are written at exit
-for p in corrupt_crc corrupt_dlc corrupt_range; do
+for p in corrupt_crc corrupt_dlc corrupt_range corrupt_notch corrupt_interlock; do
   grep -q 'frames sent: 25,' "$tmp/$p.out" || fail "$p: $(cat "$tmp/$p.out" "$tmp/$p.err")"
 done
 tx1=$(cat /sys/class/net/vcan0/statistics/tx_packets)
@@ -132,7 +137,7 @@ print("PASS: lcmlog_fields.py and lcmlog-dump agree on all %d valve events"
       % lf.CheckAgainstDump(log, log + ".csv"))
 got = dict(zip(("accepted", "crc", "length", "range", "counter", "other_ids", "frames"),
                (int(x) for x in sys.argv[4:11])))
-exp = dict(crc=rounds * 1 + 25, length=rounds * 2 + 25, range=rounds * 3 + 25,
+exp = dict(crc=rounds * 1 + 25, length=rounds * 2 + 25, range=rounds * 5 + 3 * 25,
            counter=1 + rounds * 1 + rounds * 2, other_ids=0)
 cmds = lf.Rows(log, "command")
 first_utime = min(c["frame_utime"] for c in cmds)

@@ -146,8 +146,8 @@ hex8_v() {
 }
 # command_frame_v HANDLE COUNTER [SERVICE_RAW]: sets $frame to a STAND_COMMAND for
 # cansend/canplayer, layout from config/can/brake-stand.dbc: byte0 handle, byte1 service zone
-# (0.5 %/bit), byte2 independent, byte3 flags, bytes 4-5 zero, byte6 alive counter (low
-# nibble), byte7 CRC-8. command_frame prints it.
+# (0.5 %/bit), byte2 independent, byte3 flags, byte4 notches 0 (throttle and dynamic brake
+# idle), byte5 zero, byte6 alive counter (low nibble), byte7 CRC-8. command_frame prints it.
 command_frame_v() {
   local b0 b1 b6
   printf -v b0 %02X "$1"

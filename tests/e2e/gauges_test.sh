@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # e2e_gauges: `brake-hil run` sends EMULATOR_GAUGES (0x310) and EMULATOR_STATUS (0x311) to the
 # stand every 50 ms (config/can/can-map.yaml); they decode through the DBC (candecode): on a
-# charged train in release ER and BP read 90 psi, MR 140 psi, every status frame's CRC is ok.
+# charged train in release ER and BP read 90 psi, MR 140 psi, the speed 0.00 mph (the train
+# stands on level track with the throttle idle), every status frame's CRC is ok.
 #
 # Run by ctest inside tools/vcan-sandbox:
 #   gauges_test.sh BRAKE_HIL VIRTUAL_STAND LCM_PROBE LCMLOG_DUMP CANDECODE
@@ -40,12 +41,16 @@ measured "status frames: $n_status, CRC ok: $n_status_ok; $(grep ' EMULATOR_STAT
 grep ' EMULATOR_STATUS ' "$tmp/emu.decoded" | grep -q 'PenaltyActive=1' && fail "status shows a penalty"
 # Gauges: 0.1 psi per bit. The charged train sits at the feed valve's 90 psi (620.528 kPa:
 # ER 90.0 exactly); the head of the pipe equals it in release with no leakage modelled;
-# +-0.2 psi covers rounding and a tick of flow. MR is the train file's 140 psi.
+# +-0.2 psi covers rounding and a tick of flow. MR is the train file's 140 psi (12-bit
+# signals, 0..409.5 psi). Speed (signed, 0.01 mph/bit) is the 5th signal: the scenario-less
+# run starts at rest and nothing moves it, so it reads 0.00 mph exactly.
 read -r n_g bad_g sample <<<"$(awk '/ EMULATOR_GAUGES / { n++;
-  er = $4; bp = $6; mr = $8; sub("ER=", "", er); sub("BP=", "", bp); sub("MR=", "", mr);
-  er += 0; bp += 0; mr += 0;
-  if (er < 89.8 || er > 90.2 || bp < 89.8 || bp > 90.2 || mr != 140.0) bad++; s = $4 "," $6 "," $8 }
+  er = $4; bp = $6; mr = $8; v = $12; sub("ER=", "", er); sub("BP=", "", bp); sub("MR=", "", mr);
+  ok_v = (v ~ /^Speed=-?[0-9]+\.[0-9][0-9]$/ && $13 == "mph"); sub("Speed=", "", v);
+  er += 0; bp += 0; mr += 0; v += 0;
+  if (er < 89.8 || er > 90.2 || bp < 89.8 || bp > 90.2 || mr != 140.0 || !ok_v || v != 0) bad++
+  s = $4 "," $6 "," $8 "," $12 }
   END { print n + 0, bad + 0, s }' "$tmp/emu.decoded")"
-measured "gauge frames: $n_g, outside ER/BP 90 +- 0.2 psi or MR != 140: $bad_g; last: $sample"
+measured "gauge frames: $n_g, outside ER/BP 90 +- 0.2 psi, MR != 140 or speed != 0.00 mph: $bad_g; last: $sample"
 [ "$n_g" -gt 0 ] && [ "$bad_g" = 0 ] || fail "gauges: $bad_g of $n_g frames off: $(grep GAUGES "$tmp/emu.decoded" | head -n 2)"
 done_ok

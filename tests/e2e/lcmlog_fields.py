@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Reads an lcm-logger file and prints every field of the brake_hil messages on one channel.
 
-  lcmlog_fields.py LOG valve|stats|command   -> CSV on stdout, one row per event
+  lcmlog_fields.py LOG valve|stats|command|motion   -> CSV on stdout, one row per event
 
 lcmlog-dump (tools/lcmlog) prints only the headline columns; the e2e tests also need the
-valve's penalty/timeout flags and the statistics' CAN counters, so this decodes the LCM
+valve's penalty/timeout flags, the statistics' CAN counters and the per-vehicle motion, so
+this decodes the LCM
 encodings of drivers/lcm/types/*.lcm directly (big-endian, 8-byte fingerprint first, boolean
 as one byte). The layout is checked by size here and by the tests against lcmlog-dump's
 decoding of the same file (CheckAgainstDump in the tests' e2e_lib.sh).
@@ -22,12 +23,14 @@ VALVE = [
     ("mr_kpag", "d"), ("bp_head_kpag", "d"), ("p13_kpag", "d"), ("er_target_kpag", "d"),
     ("relay_state", "b"), ("cutoff_open", "b"), ("flow_kg_s", "d"), ("loco_bc_kpag", "d"),
     ("penalty_active", "b"), ("stand_timeout", "b"), ("deadline_fault", "b"),
-    ("emergency", "b"),
+    ("emergency", "b"), ("speed_mps", "d"), ("throttle_notch", "b"),
+    ("dynamic_brake_notch", "b"),
 ]
 COMMAND = [
     ("utime", "q"), ("frame_utime", "q"), ("step", "q"), ("counter", "b"), ("handle", "b"),
     ("service_fraction", "d"), ("independent_fraction", "d"), ("bail_off", "b"),
-    ("er_kpag", "d"), ("bp_head_kpag", "d"),
+    ("er_kpag", "d"), ("bp_head_kpag", "d"), ("throttle_notch", "b"),
+    ("dynamic_brake_notch", "b"),
 ]
 STATS_HEAD = [
     ("utime", "q"), ("ticks", "q"), ("wakeups", "q"), ("period_s", "d"), ("budget_s", "d"),
@@ -43,7 +46,15 @@ STATS_TAIL = [
     ("can_bus_off_events", "q"), ("can_link_state", "b"), ("stand_timeouts", "q"),
     ("penalties", "q"), ("ring_drops", "q"), ("lcm_publish_errors", "q"), ("can_tx_errors", "q"),
 ]
-CHANNELS = {"valve": "BRAKE_HIL_VALVE", "stats": "BRAKE_HIL_STATS", "command": "BRAKE_HIL_COMMAND"}
+# train_motion_t: this head, num_vehicles (int32), the four per-vehicle arrays (doubles),
+# num_couplers (int32), coupler_force_kn, train_speed_mps.
+MOTION_HEAD = [("utime", "q"), ("step", "q"), ("t_s", "d")]
+MOTION_VEHICLE_ARRAYS = ["s_m", "v_mps", "a_mps2", "brake_force_kn"]
+# What `lcmlog_fields.py LOG motion` prints (the arrays are in Rows(.., "motion")).
+MOTION_COLUMNS = ["utime", "step", "t_s", "num_vehicles", "num_couplers", "train_speed_mps",
+                  "loco_v_mps", "coupler_max_kn", "coupler_min_kn"]
+CHANNELS = {"valve": "BRAKE_HIL_VALVE", "stats": "BRAKE_HIL_STATS", "command": "BRAKE_HIL_COMMAND",
+            "motion": "BRAKE_HIL_MOTION"}
 
 
 def Events(path):
@@ -74,6 +85,24 @@ def Decode(kind, payload):
         row, end = Unpack(VALVE, payload, 8)
     elif kind == "command":
         row, end = Unpack(COMMAND, payload, 8)
+    elif kind == "motion":
+        row, end = Unpack(MOTION_HEAD, payload, 8)
+        (n,) = struct.unpack_from(">i", payload, end)
+        end += 4
+        row["num_vehicles"] = n
+        for name in MOTION_VEHICLE_ARRAYS:
+            row[name] = list(struct.unpack_from(">%dd" % n, payload, end))
+            end += 8 * n
+        (m,) = struct.unpack_from(">i", payload, end)
+        end += 4
+        row["num_couplers"] = m
+        row["coupler_force_kn"] = list(struct.unpack_from(">%dd" % m, payload, end))
+        end += 8 * m
+        (row["train_speed_mps"],) = struct.unpack_from(">d", payload, end)
+        end += 8
+        row["loco_v_mps"] = row["v_mps"][0] if n else 0.0
+        row["coupler_max_kn"] = max(row["coupler_force_kn"], default=0.0)
+        row["coupler_min_kn"] = min(row["coupler_force_kn"], default=0.0)
     else:
         row, end = Unpack(STATS_HEAD, payload, 8)
         (n,) = struct.unpack_from(">i", payload, end)
@@ -205,10 +234,13 @@ def CounterAt(stats, utime, key, after=False):
 
 def main():
     if len(sys.argv) != 3 or sys.argv[2] not in CHANNELS:
-        raise SystemExit("usage: lcmlog_fields.py LOG valve|stats|command")
+        raise SystemExit("usage: lcmlog_fields.py LOG valve|stats|command|motion")
     kind = sys.argv[2]
-    names = [n for n, _ in {"valve": VALVE, "command": COMMAND,
-                            "stats": STATS_HEAD + STATS_TAIL}[kind]]
+    if kind == "motion":
+        names = MOTION_COLUMNS
+    else:
+        names = [n for n, _ in {"valve": VALVE, "command": COMMAND,
+                                "stats": STATS_HEAD + STATS_TAIL}[kind]]
     out = sys.stdout
     out.write("event,log_utime," + ",".join(names) + "\n")
     for number, utime, channel, payload in Events(sys.argv[1]):

@@ -2,7 +2,9 @@
 # Checks tools/virtual-stand on a vcan0 (inside tools/vcan-sandbox) against candump: frames
 # every period on an absolute schedule, alive counter 0..15 cycling, CRC-8 J1850 valid (an
 # independent implementation here, checked on "123456789" = 0x4B), the scenario's handle at
-# the right time, each --corrupt fault, --silent-after, gauges/status decoding, exit status 3
+# the right time, the scenario's throttle / dynamic brake notches (byte 4), --throttle and
+# --dynamic-brake with --once (and their interlock), each --corrupt fault, --silent-after,
+# gauges/status decoding (with the signed speed), exit status 3
 # for a missing interface and 0 on SIGINT. Layout from config/can/brake-stand.dbc.
 #
 #   tests/tools/virtual_stand_test.sh PATH_TO_virtual-stand
@@ -122,21 +124,26 @@ echo "[measured] 99 intervals: span $span_us us (nominal $nominal, $late_once la
 [ "$max_dev_us" -le 380000 ] && pass "every interval under 400 ms, max |interval - 20 ms| $max_dev_us us ($within5 of 99 within 5 ms)" ||
   fail "intervals: max deviation $max_dev_us us"
 
-# 2. A scenario in real time: release, full service at 0.5 s, service zone 0.5 at 1 s,
-# emergency at 1.5 s, end at 2 s. Frame k carries HandleAt(k * 20 ms).
+# 2. A scenario in real time: release, throttle notch 4 at 0.25 s, full service at 0.5 s,
+# throttle off and dynamic brake notch 6 at 0.75 s, service zone 0.5 at 1 s, dynamic brake
+# off at 1.25 s, emergency at 1.5 s, end at 2 s. Frame k carries HandleAt(k * 20 ms) in byte
+# 0-1 and PowerAt(k * 20 ms) in byte 4 (throttle bits 0-3, dynamic brake bits 4-7).
 cat >"$tmp/scenario.yaml" <<'EOF'
 name: stand-test
 description: "virtual-stand test"
 duration: 2 s
 events:
+  - {t: 0.25 s, throttle: 4}
   - {t: 0.5 s, handle: full_service}
+  - {t: 0.75 s, throttle: 0, dynamic_brake: 6}
   - {t: 1 s, handle: service_zone, service_fraction: 0.5}
+  - {t: 1.25 s, dynamic_brake: 0}
   - {t: 1.5 s, handle: emergency}
 EOF
 capture "$tmp/scn" "$stand" --can vcan0 --scenario "$tmp/scenario.yaml"
 analyse "$tmp/scn"
-wrong=0; frames=0; first_us=""; k=0
-while read -r us id dlc b0 b1 rest; do
+wrong=0; wrong_power=0; frames=0; first_us=""; k=0
+while read -r us id dlc b0 b1 b2 b3 b4 rest; do
   # The tick a frame belongs to, from its time since the first frame (robust to a skipped
   # tick on a loaded machine; lateness is far below half a period).
   [ -n "$first_us" ] || first_us=$us
@@ -145,18 +152,31 @@ while read -r us id dlc b0 b1 rest; do
   if [ $t_ms -lt 500 ]; then want=0000; elif [ $t_ms -lt 1000 ]; then want=0300
   elif [ $t_ms -lt 1500 ]; then want=0264; else want=0600; fi  # 0x64 = 100 * 0.5 % = 50 %
   [ "$b0$b1" = $want ] || wrong=$((wrong + 1))
+  if [ $t_ms -lt 250 ]; then power=00; elif [ $t_ms -lt 750 ]; then power=04
+  elif [ $t_ms -lt 1250 ]; then power=60; else power=00; fi
+  [ "$b4" = $power ] || wrong_power=$((wrong_power + 1))
   frames=$((frames + 1))
 done <"$tmp/scn.tsv"
 late_scn=$(late "$tmp/scn")
 [ "$(cat "$tmp/scn.rc")" = 0 ] && [ $k = 100 ] && [ $frames = $((101 - ${late_scn:-0})) ] &&
-  [ $wrong = 0 ] &&
-  pass "scenario: ticks 0..100 over 0..2 s ($frames frames), handle and service position as scheduled" ||
-  fail "scenario: rc $(cat "$tmp/scn.rc"), last tick $k, $frames frames, $wrong with the wrong handle: $(cat "$tmp/scn.out")"
-grep -q '^t=1.0 handle=service_zone@0.5 ER=- ' "$tmp/scn.out" &&
-  pass "once-a-second line shows t and handle" || fail "gauge line: $(cat "$tmp/scn.out")"
+  [ $wrong = 0 ] && [ $wrong_power = 0 ] &&
+  pass "scenario: ticks 0..100 over 0..2 s ($frames frames), handle, service position and notches as scheduled" ||
+  fail "scenario: rc $(cat "$tmp/scn.rc"), last tick $k, $frames frames, $wrong with the wrong handle, $wrong_power with the wrong notches: $(cat "$tmp/scn.out")"
+grep -q '^t=1.0 handle=service_zone@0.5 power=DB6 ER=- ' "$tmp/scn.out" &&
+  pass "once-a-second line shows t, handle and power" || fail "gauge line: $(cat "$tmp/scn.out")"
+
+# 2b. --once with a notch: byte 4 carries it in every frame; both at once is refused (2).
+capture "$tmp/notch" "$stand" --can vcan0 --once release --count 10 --dynamic-brake 8
+analyse "$tmp/notch"
+n=$(awk '$8 == "80"' "$tmp/notch.tsv" | wc -l)  # columns: us id dlc b0 b1 b2 b3 b4 ...
+[ "$(cat "$tmp/notch.rc")" = 0 ] && [ "$n" = 10 ] && pass "--dynamic-brake 8: byte 4 = 0x80 in all 10 frames" ||
+  fail "--dynamic-brake 8: $n of 10 frames with byte 4 = 0x80: $(cat "$tmp/notch.out")"
+"$stand" --can vcan0 --once release --throttle 2 --dynamic-brake 1 >"$tmp/both" 2>&1; rc=$?
+[ $rc = 2 ] && grep -q interlock "$tmp/both" && pass "--throttle with --dynamic-brake -> 2 (interlock)" ||
+  fail "--throttle 2 --dynamic-brake 1: rc $rc: $(cat "$tmp/both")"
 
 # 3. Faults: each frame carries exactly the requested fault.
-for fault in crc counter dlc range; do
+for fault in crc counter dlc range notch interlock; do
   capture "$tmp/$fault" "$stand" --can vcan0 --once release --count 20 --corrupt $fault
   analyse "$tmp/$fault"
   ok=0; k=0
@@ -168,6 +188,10 @@ for fault in crc counter dlc range; do
       counter) [ $crc_ok = 1 ] && [ "$b6" = 00 ] && ok=$((ok + 1)) ;;
       dlc) [ "$dlc" = 7 ] && ok=$((ok + 1)) ;;
       range) [ $crc_ok = 1 ] && [ $((16#$b0)) -gt 6 ] && [ $((16#$b6)) = $((k % 16)) ] && ok=$((ok + 1)) ;;
+      # Throttle 9 (out of range), dynamic brake 0; then both notches nonzero (the interlock).
+      notch) [ $crc_ok = 1 ] && [ "$b4" = 09 ] && [ $((16#$b6)) = $((k % 16)) ] && ok=$((ok + 1)) ;;
+      interlock) [ $crc_ok = 1 ] && [ $((16#$b4 & 15)) -ge 1 ] && [ $((16#$b4 >> 4)) -ge 1 ] &&
+        [ $((16#$b6)) = $((k % 16)) ] && ok=$((ok + 1)) ;;
     esac
     k=$((k + 1))
   done <"$tmp/$fault.tsv"
@@ -184,20 +208,21 @@ late_silent=$(late "$tmp/silent")
   pass "--silent-after 0.5: $n frames, the stand ran $run_ms ms" ||
   fail "--silent-after: $n frames, $run_ms ms"
 
-# 5. Gauges and status coming back: ER 90.0, BP 85.0, MR 140.0, BC 12.5 psi; flow 12.3 cfm,
-# penalty; every 50 ms.
+# 5. Gauges and status coming back: ER 90.0, BP 85.0, MR 140.0, BC 12.5 psi (12 bits each at
+# 0.1 psi: 900, 850, 1400, 125 packed from bit 0), speed -12.34 mph (int16 -1234 = 0xFB2E in
+# bytes 6-7); flow 12.3 cfm, penalty; every 50 ms.
 status="7B 00 01 00 00 00 00"
 status_frame="311#$(tr -d ' ' <<<"$status")$(printf '%02X' "$(crc8 $status)")"
 # cangen (one process, 50 ms gaps) rather than a cansend loop: exec is slow under UML.
 "$stand" --can vcan0 --once release --duration 3.5 >"$tmp/gauges.out" 2>&1 &
 stand_pid=$!
 sleep 0.5
-cangen vcan0 -I 310 -L 8 -D 8403520378057D00 -g 50 -n 40 &
+cangen vcan0 -I 310 -L 8 -D 84233578D5072EFB -g 50 -n 40 &
 g1=$!
 cangen vcan0 -I 311 -L 8 -D "${status_frame#311#}" -g 50 -n 40 &
 g2=$!
 wait $g1 $g2 $stand_pid
-if grep -q 'ER=90.0 BP=85.0 MR=140.0 BC=12.5 flow=12.3 cfm PENALTY' "$tmp/gauges.out"; then
+if grep -q 'ER=90.0 BP=85.0 MR=140.0 BC=12.5 speed=-12.34 mph flow=12.3 cfm PENALTY' "$tmp/gauges.out"; then
   pass "gauges and status decoded"
 else
   fail "gauges: $(cat "$tmp/gauges.out")"

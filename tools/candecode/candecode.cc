@@ -3,10 +3,11 @@
 //   candump -L vcan0 | candecode                      # config/can/brake-stand.dbc
 //   candecode --dbc my.dbc capture.log
 //
-// Reads `candump -L` / `candump -l` log lines ("(1436509052.249713) vcan0 310#8403...") or the
-// default screen format ("  vcan0  310   [8]  84 03 ..."), one frame per line, and prints
+// Reads `candump -L` / `candump -l` log lines ("(1436509052.249713) vcan0 310#84F3...") or the
+// default screen format ("  vcan0  310   [8]  84 F3 ..."), one frame per line, and prints
 //
-//   1436509052.249713 310 EMULATOR_GAUGES ER=90.0 psi BP=90.0 psi MR=140.0 psi LocoBC=0.0 psi
+//   1436509052.249713 310 EMULATOR_GAUGES ER=90.0 psi BP=89.5 psi MR=140.0 psi LocoBC=0.0 psi
+//     Speed=25.50 mph
 //
 // i.e. time (s, "-" without a timestamp), identifier (hex), message name, then every signal
 // as name=value [unit]; value-table names in parentheses. A message with a signal named CRC8

@@ -141,7 +141,8 @@ int main(int argc, char** argv) {
       "lcm-probe: subscribe to brake-hil LCM channels and record what arrives.\n"
       "CSV (one row per message): recv_utime,channel,bytes,decoded,type,utime,step,t_s,handle,\n"
       "er_kpag,bp_head_kpag,flow_kg_s,count,bp_rear_kpag,bc_rear_kpag,cars_emergency,\n"
-      "frame_utime,counter,ticks,overruns,deadline_faults,late_max_s,age_us,latency_us\n"
+      "frame_utime,counter,ticks,overruns,deadline_faults,late_max_s,speed_mps,throttle_notch,\n"
+      "dynamic_brake_notch,coupler_max_kn,coupler_min_kn,age_us,latency_us\n"
       "(empty where the type has no such field; pressures kPa gauge; times us since the epoch;\n"
       "age_us = recv_utime - utime; latency_us = recv_utime - frame_utime, commands only).\n"
       "LCM_SELF_TEST and foreign or malformed messages are counted, not fatal."};

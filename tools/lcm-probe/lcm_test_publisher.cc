@@ -1,6 +1,6 @@
 // lcm-test-publisher: publishes synthetic brake_hil messages through LcmPublisher, so lcm-probe,
 // lcm-spy, lcm-logger and lcmlog-dump can be checked without the emulator. Each tick it
-// publishes a valve_state_t; every --train-every ticks the pipe and cars; once a second the
+// publishes a valve_state_t; every --train-every ticks the pipe, cars and motion; once a second the
 // loop stats; every --command-every ticks a stand_command_t whose frame_utime is 250 us
 // before its utime. Values are a slow synthetic service application (not physics).
 
@@ -119,6 +119,8 @@ int main(int argc, char** argv) {
     valve.relay_state = t_s < 1.0 ? 0 : 2;
     valve.cutoff_open = true;
     valve.flow_kg_s = t_s < 1.0 ? 0.0 : -0.02;
+    valve.speed_mps = std::max(0.0, 10.0 - 0.1 * std::max(0.0, t_s - 1.0));
+    valve.throttle_notch = t_s < 1.0 ? 4 : 0;
     publisher->PublishValve(valve);
     if (step % train_every == 0) {
       train.utime = utime;
@@ -136,7 +138,19 @@ int main(int argc, char** argv) {
         train.car_bc_kpag[c] = std::max(0.0, 620.5 - train.car_bp_kpag[c]) * 2.5;
         train.car_mode[c] = t_s < 1.0 ? 0 : 1;
       }
+      // Synthetic motion: 10 m/s, braking at 0.1 m/s^2 after t = 1 s; vehicles 15 m apart,
+      // couplers in slight compression.
+      const double v = std::max(0.0, 10.0 - 0.1 * std::max(0.0, t_s - 1.0));
+      for (int i = 0; i <= cars; ++i) {
+        train.veh_s_m[i] = 1000.0 + 10.0 * t_s - 15.0 * i;
+        train.veh_v_mps[i] = v;
+        train.veh_a_mps2[i] = t_s < 1.0 ? 0.0 : -0.1;
+        train.veh_brake_force_n[i] = t_s < 1.0 ? 0.0 : 8000.0;
+      }
+      for (int c = 0; c < cars; ++c) train.coupler_force_n[c] = -1000.0 * (cars - c);
+      train.train_speed_mps = v;
       publisher->PublishTrain(train);
+      publisher->PublishMotion(train);
     }
     if (step % command_every == 0) {
       command.utime = utime;

@@ -33,8 +33,10 @@ int main(int argc, char** argv) {
       "lcmlog-dump: print the events of an LCM log file (lcm-logger, file://).\n"
       "CSV: event,log_utime,channel,bytes,decoded,type,utime,step,t_s,handle,er_kpag,\n"
       "bp_head_kpag,flow_kg_s,count,bp_rear_kpag,bc_rear_kpag,cars_emergency,frame_utime,\n"
-      "counter,ticks,overruns,deadline_faults,late_max_s (pressures kPa gauge, times us since\n"
-      "the epoch; empty where the type has no such field).\n"
+      "counter,ticks,overruns,deadline_faults,late_max_s,speed_mps,throttle_notch,\n"
+      "dynamic_brake_notch,coupler_max_kn,coupler_min_kn (pressures kPa gauge, speed m/s,\n"
+      "forces kN, times us since the epoch; empty where the type has no such field;\n"
+      "train_motion_t: count = vehicles, speed = train speed).\n"
       "Exit status: 0 read to the end (a truncated last event is reported on stderr), 1 corrupt\n"
       "log (or truncated with --strict), 2 bad arguments or unreadable file."};
   std::string path;

@@ -4,9 +4,10 @@
 // prints the EMULATOR_GAUGES / EMULATOR_STATUS frames it receives back once a second.
 //
 // Timing: an absolute periodic CLOCK_MONOTONIC timer (timerfd, TFD_TIMER_ABSTIME) from the
-// start time; tick k is due at start + k * period and carries the scenario handle at
-// t = k * period. A tick that is more than a period late is skipped (counted), never sent in
-// a burst. The CAN socket and the keyboard are served between ticks (poll).
+// start time; tick k is due at start + k * period and carries the scenario handle and power
+// notches (throttle / dynamic brake) at t = k * period. A tick that is more than a period late is
+// skipped (counted), never sent in a burst. The CAN socket and the keyboard are served between
+// ticks (poll).
 //
 // Exit status: 0 (also on SIGINT/SIGTERM), 2 bad arguments or scenario, 3 CAN interface
 // unusable.
@@ -62,13 +63,15 @@ timespec ToTimespec(std::int64_t ns) {
   return ts;
 }
 
-enum class Corrupt { kNone, kCrc, kCounter, kDlc, kRange };
+enum class Corrupt { kNone, kCrc, kCounter, kDlc, kRange, kNotch, kInterlock };
 
 struct Options {
   std::string interface;
   std::string scenario_file;
   bool interactive{false};
   std::string once_handle;
+  int throttle_notch{0};       // --throttle: with --once, or the start of --interactive
+  int dynamic_brake_notch{0};  // --dynamic-brake
   int count{50};
   double period_ms{20.0};
   std::optional<double> duration_s;
@@ -105,6 +108,16 @@ bool ParseHandleArg(const std::string& text, can::StandCommand* out, std::string
   out->handle = static_cast<std::uint8_t>(p);
   out->service_fraction = fraction;
   return true;
+}
+
+// "idle", "N3" (throttle notch 3), "DB5" (dynamic brake notch 5); both nonzero (only with
+// --corrupt interlock) shows both.
+std::string PowerText(std::uint8_t throttle, std::uint8_t dynamic_brake) {
+  if (throttle == 0 && dynamic_brake == 0) return "idle";
+  std::string s;
+  if (throttle != 0) s += "N" + std::to_string(throttle);
+  if (dynamic_brake != 0) s += (s.empty() ? "DB" : "+DB") + std::to_string(dynamic_brake);
+  return s;
 }
 
 std::string HandleText(std::uint8_t handle, double service_fraction) {
@@ -191,12 +204,15 @@ std::string GaugeText(double t_s, const can::StandCommand& cmd, bool sending, co
   char buf[256];
   std::string handle = HandleText(cmd.handle, cmd.service_fraction);
   if (!sending) handle += "(silent)";
+  const std::string power = PowerText(cmd.throttle_notch, cmd.dynamic_brake_notch);
   if (rx.have_gauges) {
-    std::snprintf(buf, sizeof buf, "t=%.1f handle=%s ER=%.1f BP=%.1f MR=%.1f BC=%.1f", t_s,
-                  handle.c_str(), rx.gauges.er_psig, rx.gauges.bp_psig, rx.gauges.mr_psig,
-                  rx.gauges.loco_bc_psig);
+    std::snprintf(buf, sizeof buf,
+                  "t=%.1f handle=%s power=%s ER=%.1f BP=%.1f MR=%.1f BC=%.1f speed=%.2f mph", t_s,
+                  handle.c_str(), power.c_str(), rx.gauges.er_psig, rx.gauges.bp_psig,
+                  rx.gauges.mr_psig, rx.gauges.loco_bc_psig, rx.gauges.speed_mph);
   } else {
-    std::snprintf(buf, sizeof buf, "t=%.1f handle=%s ER=- BP=- MR=- BC=-", t_s, handle.c_str());
+    std::snprintf(buf, sizeof buf, "t=%.1f handle=%s power=%s ER=- BP=- MR=- BC=- speed=- mph", t_s,
+                  handle.c_str(), power.c_str());
   }
   std::string s = buf;
   if (rx.have_status) {
@@ -210,6 +226,42 @@ std::string GaugeText(double t_s, const can::StandCommand& cmd, bool sending, co
     s += " flow=- cfm";
   }
   return s;
+}
+
+// Throttle ('t' up, 'g' down) and dynamic brake ('d' up, 'c' down) one notch per key, '0' both
+// to idle. The controller's interlock: raising one while the other is in a notch only returns
+// the other to 0 (a second press then takes the first notch), so a frame never has both.
+void ApplyPowerKey(char key, can::StandCommand* cmd) {
+  std::uint8_t& throttle = cmd->throttle_notch;
+  std::uint8_t& dynamic = cmd->dynamic_brake_notch;
+  switch (key) {
+    case 't':
+      if (dynamic != 0) {
+        dynamic = 0;
+      } else if (throttle < can::kNotchMax) {
+        ++throttle;
+      }
+      break;
+    case 'g':
+      if (throttle > 0) --throttle;
+      break;
+    case 'd':
+      if (throttle != 0) {
+        throttle = 0;
+      } else if (dynamic < can::kNotchMax) {
+        ++dynamic;
+      }
+      break;
+    case 'c':
+      if (dynamic > 0) --dynamic;
+      break;
+    case '0':
+      throttle = 0;
+      dynamic = 0;
+      break;
+    default:
+      break;
+  }
 }
 
 // Keyboard of --interactive. Returns false on 'q'.
@@ -231,6 +283,8 @@ bool ApplyKey(char key, can::StandCommand* cmd) {
         std::clamp(std::round((cmd->independent_fraction + step) * 10.0) / 10.0, 0.0, 1.0);
   } else if (key == 'b') {
     cmd->bail_off = !cmd->bail_off;
+  } else if (key == 't' || key == 'g' || key == 'd' || key == 'c' || key == '0') {
+    ApplyPowerKey(key, cmd);
   } else if (key == 'q' || key == 'Q') {
     return false;
   }
@@ -240,8 +294,10 @@ bool ApplyKey(char key, can::StandCommand* cmd) {
 void ApplyCorruption(Corrupt c, can::CanFrame* f) {
   switch (c) {
     case Corrupt::kNone:
-    case Corrupt::kCounter:  // done on the counter before encoding
-    case Corrupt::kRange:    // done on the handle before encoding
+    case Corrupt::kCounter:    // done on the counter before encoding
+    case Corrupt::kRange:      // done on the handle before encoding
+    case Corrupt::kNotch:      // done on the throttle before encoding
+    case Corrupt::kInterlock:  // done on the notches before encoding
       break;
     case Corrupt::kCrc:
       f->data[7] = static_cast<std::uint8_t>(f->data[7] ^ 0xFFu);  // byte 7 is the CRC
@@ -256,6 +312,8 @@ int Run(const Options& opt) {
   // --- configuration (all checked before the interface is opened) ------------------------
   std::optional<config::Scenario> scenario;
   can::StandCommand cmd{};
+  cmd.throttle_notch = static_cast<std::uint8_t>(opt.throttle_notch);
+  cmd.dynamic_brake_notch = static_cast<std::uint8_t>(opt.dynamic_brake_notch);
   if (!opt.scenario_file.empty()) {
     scenario = config::LoadScenario(opt.scenario_file);  // throws ConfigError
   } else if (!opt.once_handle.empty()) {
@@ -312,14 +370,17 @@ int Run(const Options& opt) {
   std::printf("virtual-stand: %s on %s, period %.3g ms%s%s\n",
               scenario          ? ("scenario " + scenario->name).c_str()
               : opt.interactive ? "interactive"
-                                : ("once " + HandleText(cmd.handle, cmd.service_fraction)).c_str(),
+                                : ("once " + HandleText(cmd.handle, cmd.service_fraction) + " " +
+                                   PowerText(cmd.throttle_notch, cmd.dynamic_brake_notch))
+                                      .c_str(),
               opt.interface.c_str(), opt.period_ms,
               opt.corrupt != Corrupt::kNone ? ", corrupt " : "", opt.corrupt_name.c_str());
   if (opt.interactive) {
     std::printf(
         "keys: 1 release 2 min-reduction 3 service-zone 4 full-service 5 suppression "
         "6 handle-off 7 emergency, +/- service zone 5 %%, i/k independent 10 %%, b bail-off, "
-        "q quit\n");
+        "t/g throttle up/down, d/c dynamic brake up/down (raising one first returns the other "
+        "to 0), 0 power idle, q quit\n");
   }
   std::fflush(stdout);
 
@@ -373,12 +434,24 @@ int Run(const Options& opt) {
       const models::HandleCommand h = config::HandleAt(*scenario, t_s);
       cmd.handle = static_cast<std::uint8_t>(h.position);
       cmd.service_fraction = h.service_fraction;
+      // The loader keeps notches in 0..8 and never both nonzero.
+      const config::PowerCommand p = config::PowerAt(*scenario, t_s);
+      cmd.throttle_notch = static_cast<std::uint8_t>(p.throttle_notch);
+      cmd.dynamic_brake_notch = static_cast<std::uint8_t>(p.dynamic_brake_notch);
     }
     if (opt.silent_after_s && t_s >= *opt.silent_after_s - 1e-9) sending = false;
     if (sending) {
       can::StandCommand wire = cmd;
       wire.counter = counter;
       if (opt.corrupt == Corrupt::kRange) wire.handle = can::kHandleMax + 1;
+      if (opt.corrupt == Corrupt::kNotch) {
+        wire.throttle_notch = can::kNotchMax + 1;  // 9: out of range
+        wire.dynamic_brake_notch = 0;
+      }
+      if (opt.corrupt == Corrupt::kInterlock) {  // both in a notch: the interlock forbids it
+        wire.throttle_notch = std::max<std::uint8_t>(wire.throttle_notch, 1);
+        wire.dynamic_brake_notch = std::max<std::uint8_t>(wire.dynamic_brake_notch, 1);
+      }
       can::CanFrame frame{};
       can::EncodeCommand(wire, opt.command_id, &frame);
       ApplyCorruption(opt.corrupt, &frame);
@@ -446,8 +519,19 @@ int main(int argc, char** argv) {
   app.add_option("--silent-after", opt.silent_after_s,
                  "stop sending after S seconds but keep listening")
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--corrupt", opt.corrupt_name, "send faulty frames: crc, counter, dlc, range")
-      ->check(CLI::IsMember({"crc", "counter", "dlc", "range"}));
+  app.add_option("--throttle", opt.throttle_notch,
+                 "throttle notch 0..8 sent with --once (start value with --interactive)")
+      ->check(CLI::Range(0, static_cast<int>(can::kNotchMax)))
+      ->excludes(scenario_opt);
+  app.add_option("--dynamic-brake", opt.dynamic_brake_notch,
+                 "dynamic brake notch 0..8 sent with --once (start value with --interactive); "
+                 "not with a nonzero --throttle")
+      ->check(CLI::Range(0, static_cast<int>(can::kNotchMax)))
+      ->excludes(scenario_opt);
+  app.add_option("--corrupt", opt.corrupt_name,
+                 "send faulty frames: crc, counter, dlc, range (handle 7), notch (throttle 9), "
+                 "interlock (throttle and dynamic brake both in a notch)")
+      ->check(CLI::IsMember({"crc", "counter", "dlc", "range", "notch", "interlock"}));
   app.add_option("--command-id", opt.command_id, "STAND_COMMAND identifier")
       ->check(CLI::Range(0u, 0x7FFu));
   app.add_option("--gauges-id", opt.gauges_id, "EMULATOR_GAUGES identifier")
@@ -470,6 +554,16 @@ int main(int argc, char** argv) {
   if (opt.corrupt_name == "counter") opt.corrupt = Corrupt::kCounter;
   if (opt.corrupt_name == "dlc") opt.corrupt = Corrupt::kDlc;
   if (opt.corrupt_name == "range") opt.corrupt = Corrupt::kRange;
+  if (opt.corrupt_name == "notch") opt.corrupt = Corrupt::kNotch;
+  if (opt.corrupt_name == "interlock") opt.corrupt = Corrupt::kInterlock;
+  if (opt.throttle_notch != 0 && opt.dynamic_brake_notch != 0) {
+    std::fprintf(stderr,
+                 "virtual-stand: error: --throttle %d and --dynamic-brake %d at once: the "
+                 "controller interlocks them (set one to 0; --corrupt interlock sends such "
+                 "frames on purpose)\n",
+                 opt.throttle_notch, opt.dynamic_brake_notch);
+    return kExitBadArgs;
+  }
 
   struct sigaction sa {};
   sa.sa_handler = OnSignal;

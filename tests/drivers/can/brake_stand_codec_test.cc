@@ -59,6 +59,15 @@ TEST(Crc8J1850, DetectsEverySingleBitFlip) {
 // ------------------------------------------------------------------------------------------
 // STAND_COMMAND.
 
+// A valid command frame with byte `i` set to `v` and the CRC recomputed.
+CanFrame CommandWith(int i, std::uint8_t v) {
+  CanFrame f;
+  EncodeCommand(StandCommand{}, kDefaultCommandId, &f);
+  f.data[i] = v;
+  f.data[7] = Crc8J1850(f.data, 7);
+  return f;
+}
+
 TEST(StandCommand, EncodeLayout) {
   StandCommand c;
   c.handle = kHandleServiceZone;
@@ -66,14 +75,84 @@ TEST(StandCommand, EncodeLayout) {
   c.independent_fraction = 0.255;  // 51 raw (nearest 0.5 %)
   c.bail_off = true;
   c.counter = 9;
+  c.throttle_notch = 5;  // byte 4 bits 0-3
   CanFrame f;
   EncodeCommand(c, kDefaultCommandId, &f);
   EXPECT_EQ(f.id, 0x210u);
   EXPECT_EQ(f.dlc, 8);
   EXPECT_FALSE(f.is_extended || f.is_remote || f.is_error);
-  const std::uint8_t expect[7] = {2, 100, 51, 0x01, 0, 0, 9};
+  const std::uint8_t expect[7] = {2, 100, 51, 0x01, 0x05, 0, 9};
   for (int i = 0; i < 7; ++i) EXPECT_EQ(f.data[i], expect[i]) << "byte " << i;
   EXPECT_EQ(f.data[7], Crc8J1850(expect, 7));
+
+  c.throttle_notch = 0;
+  c.dynamic_brake_notch = 7;  // byte 4 bits 4-7
+  EncodeCommand(c, kDefaultCommandId, &f);
+  EXPECT_EQ(f.data[4], 0x70);
+  EXPECT_EQ(f.data[5], 0x00);
+}
+
+TEST(StandCommand, EveryNotchRoundTripsAndSitsInItsNibble) {
+  for (int n = 0; n <= kNotchMax; ++n) {
+    for (const bool dynamic : {false, true}) {
+      StandCommand c;
+      (dynamic ? c.dynamic_brake_notch : c.throttle_notch) = static_cast<std::uint8_t>(n);
+      CanFrame f;
+      EncodeCommand(c, kDefaultCommandId, &f);
+      EXPECT_EQ(f.data[4], dynamic ? n << 4 : n) << n;
+      StandCommand d;
+      d.throttle_notch = 99;  // overwritten by a successful decode
+      d.dynamic_brake_notch = 99;
+      ASSERT_EQ(DecodeCommand(f, kDefaultCommandId, &d), RejectReason::kNone) << n;
+      EXPECT_EQ(d.throttle_notch, dynamic ? 0 : n);
+      EXPECT_EQ(d.dynamic_brake_notch, dynamic ? n : 0);
+    }
+  }
+}
+
+TEST(StandCommand, NotchesAbove8AndBothNonzeroAreOutOfRange) {
+  StandCommand out;
+  // Raw 9..15 in either nibble, the other 0 (CRC correct).
+  for (int raw = 9; raw <= 15; ++raw) {
+    EXPECT_EQ(
+        DecodeCommand(CommandWith(4, static_cast<std::uint8_t>(raw)), kDefaultCommandId, &out),
+        RejectReason::kOutOfRange)
+        << "throttle " << raw;
+    EXPECT_EQ(
+        DecodeCommand(CommandWith(4, static_cast<std::uint8_t>(raw << 4)), kDefaultCommandId, &out),
+        RejectReason::kOutOfRange)
+        << "dynamic brake " << raw;
+  }
+  // The interlock: every pair of nonzero notches is rejected, whatever their values.
+  int accepted = 0;
+  for (int t = 0; t <= 15; ++t) {
+    for (int db = 0; db <= 15; ++db) {
+      const RejectReason r = DecodeCommand(CommandWith(4, static_cast<std::uint8_t>(t | (db << 4))),
+                                           kDefaultCommandId, &out);
+      const bool valid = t <= kNotchMax && db <= kNotchMax && (t == 0 || db == 0);
+      EXPECT_EQ(r, valid ? RejectReason::kNone : RejectReason::kOutOfRange)
+          << "throttle " << t << " dynamic brake " << db;
+      accepted += valid ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(accepted, 1 + 8 + 8);  // idle, throttle 1..8, dynamic brake 1..8
+
+  // The encoder sends what it is given (a test stand can send a bad frame on purpose); values
+  // above 15 go out as 15.
+  StandCommand c;
+  c.throttle_notch = 9;
+  CanFrame f;
+  EncodeCommand(c, kDefaultCommandId, &f);
+  EXPECT_EQ(f.data[4], 0x09);
+  EXPECT_EQ(DecodeCommand(f, kDefaultCommandId, &out), RejectReason::kOutOfRange);
+  c.throttle_notch = 200;
+  EncodeCommand(c, kDefaultCommandId, &f);
+  EXPECT_EQ(f.data[4], 0x0F);
+  c.throttle_notch = 2;
+  c.dynamic_brake_notch = 3;
+  EncodeCommand(c, kDefaultCommandId, &f);
+  EXPECT_EQ(f.data[4], 0x32);
+  EXPECT_EQ(DecodeCommand(f, kDefaultCommandId, &out), RejectReason::kOutOfRange);
 }
 
 TEST(StandCommand, RoundTripEveryHandleAndPosition) {
@@ -121,15 +200,6 @@ TEST(StandCommand, EncodeRoundsAndClampsFractions) {
   EXPECT_EQ(f.data[6], 0x0F);
 }
 
-// A valid command frame with byte `i` set to `v` and the CRC recomputed.
-CanFrame CommandWith(int i, std::uint8_t v) {
-  CanFrame f;
-  EncodeCommand(StandCommand{}, kDefaultCommandId, &f);
-  f.data[i] = v;
-  f.data[7] = Crc8J1850(f.data, 7);
-  return f;
-}
-
 TEST(StandCommand, RejectReasons) {
   StandCommand out;
   CanFrame good;
@@ -167,7 +237,11 @@ TEST(StandCommand, RejectReasons) {
   EXPECT_EQ(DecodeCommand(CommandWith(2, 201), kDefaultCommandId, &out), RejectReason::kOutOfRange);
   EXPECT_EQ(DecodeCommand(CommandWith(3, 0x02), kDefaultCommandId, &out),
             RejectReason::kOutOfRange);
-  EXPECT_EQ(DecodeCommand(CommandWith(4, 0x01), kDefaultCommandId, &out),
+  EXPECT_EQ(DecodeCommand(CommandWith(4, 0x09), kDefaultCommandId, &out),
+            RejectReason::kOutOfRange);  // throttle 9
+  EXPECT_EQ(DecodeCommand(CommandWith(4, 0x11), kDefaultCommandId, &out),
+            RejectReason::kOutOfRange);  // throttle 1 and dynamic brake 1
+  EXPECT_EQ(DecodeCommand(CommandWith(5, 0x01), kDefaultCommandId, &out),
             RejectReason::kOutOfRange);
   EXPECT_EQ(DecodeCommand(CommandWith(5, 0x80), kDefaultCommandId, &out),
             RejectReason::kOutOfRange);
@@ -178,6 +252,8 @@ TEST(StandCommand, RejectReasons) {
   EXPECT_EQ(DecodeCommand(CommandWith(1, 200), kDefaultCommandId, &out), RejectReason::kNone);
   EXPECT_EQ(DecodeCommand(CommandWith(2, 200), kDefaultCommandId, &out), RejectReason::kNone);
   EXPECT_EQ(DecodeCommand(CommandWith(3, 0x01), kDefaultCommandId, &out), RejectReason::kNone);
+  EXPECT_EQ(DecodeCommand(CommandWith(4, 0x08), kDefaultCommandId, &out), RejectReason::kNone);
+  EXPECT_EQ(DecodeCommand(CommandWith(4, 0x80), kDefaultCommandId, &out), RejectReason::kNone);
   EXPECT_EQ(DecodeCommand(CommandWith(6, 0x0F), kDefaultCommandId, &out), RejectReason::kNone);
 }
 
@@ -274,13 +350,15 @@ TEST(AliveCounterCheck, CounterAbove15IsOutOfRange) {
 // EMULATOR_GAUGES and EMULATOR_STATUS.
 
 TEST(Gauges, LayoutRoundingAndClamp) {
-  Gauges g{90.0, 89.96, 140.04, -3.0};
+  Gauges g{90.0, 89.96, 140.04, -3.0, 55.554};
   CanFrame f;
   EncodeGauges(g, kDefaultGaugesId, &f);
   EXPECT_EQ(f.id, 0x310u);
   EXPECT_EQ(f.dlc, 8);
-  // 900 = 0x0384, 900 (89.96 rounds to 90.0), 1400 = 0x0578, 0 (negative clamps).
-  const std::uint8_t expect[8] = {0x84, 0x03, 0x84, 0x03, 0x78, 0x05, 0x00, 0x00};
+  // 12-bit pressures packed little-endian: ER 900 = 0x384 in bits 0-11, BP 900 (89.96 rounds
+  // to 90.0) in 12-23, MR 1400 = 0x578 in 24-35, LocoBC 0 (negative clamps) in 36-47; speed
+  // 5555 = 0x15B3 (55.554 mph to the nearest 0.01) in 48-63.
+  const std::uint8_t expect[8] = {0x84, 0x43, 0x38, 0x78, 0x05, 0x00, 0xB3, 0x15};
   for (int i = 0; i < 8; ++i) EXPECT_EQ(f.data[i], expect[i]) << "byte " << i;
   Gauges d;
   ASSERT_EQ(DecodeGauges(f, kDefaultGaugesId, &d), RejectReason::kNone);
@@ -288,17 +366,71 @@ TEST(Gauges, LayoutRoundingAndClamp) {
   EXPECT_NEAR(d.bp_psig, 90.0, 1e-12);
   EXPECT_NEAR(d.mr_psig, 140.0, 1e-12);
   EXPECT_EQ(d.loco_bc_psig, 0.0);
+  EXPECT_NEAR(d.speed_mph, 55.55, 1e-12);
 
-  EncodeGauges(Gauges{1e6, kGaugeMaxPsi, std::numeric_limits<double>::infinity(), std::nan("")},
-               kDefaultGaugesId, &f);
-  EXPECT_EQ(f.data[0], 0xFF);
-  EXPECT_EQ(f.data[1], 0xFF);
-  EXPECT_EQ(f.data[2], 0xFF);
-  EXPECT_EQ(f.data[3], 0xFF);
-  EXPECT_EQ(f.data[4], 0xFF);
-  EXPECT_EQ(f.data[5], 0xFF);
-  EXPECT_EQ(f.data[6], 0x00);  // NaN -> 0
+  // Backwards: two's complement, -1234 = 0xFB2E.
+  g.speed_mph = -12.34;
+  EncodeGauges(g, kDefaultGaugesId, &f);
+  EXPECT_EQ(f.data[6], 0x2E);
+  EXPECT_EQ(f.data[7], 0xFB);
+  ASSERT_EQ(DecodeGauges(f, kDefaultGaugesId, &d), RejectReason::kNone);
+  EXPECT_NEAR(d.speed_mph, -12.34, 1e-12);
+  EXPECT_NEAR(d.mr_psig, 140.0, 1e-12);  // the neighbours are untouched
+
+  // Every field in its own bits: distinct raw values in each.
+  EncodeGauges(Gauges{29.1, 111.0, 193.3, 275.0, 321.75}, kDefaultGaugesId, &f);
+  // 291 = 0x123, 1110 = 0x456, 1933 = 0x78D, 2750 = 0xABE, 32175 = 0x7DAF.
+  const std::uint8_t fields[8] = {0x23, 0x61, 0x45, 0x8D, 0xE7, 0xAB, 0xAF, 0x7D};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(f.data[i], fields[i]) << "byte " << i;
+}
+
+TEST(Gauges, SaturatesToTheSignalRanges) {
+  CanFrame f;
+  Gauges d;
+  // Pressures: 12 bits, 0..409.5 psi; above clamps to 4095, +inf too, NaN -> 0.
+  EncodeGauges(
+      Gauges{1e6, kGaugeMaxPsi, std::numeric_limits<double>::infinity(), std::nan(""), 1000.0},
+      kDefaultGaugesId, &f);
+  const std::uint8_t high[8] = {0xFF, 0xFF, 0xFF, 0xFF, 0x0F, 0x00, 0xFF, 0x7F};
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(f.data[i], high[i]) << "byte " << i;
+  ASSERT_EQ(DecodeGauges(f, kDefaultGaugesId, &d), RejectReason::kNone);
+  EXPECT_NEAR(d.er_psig, 409.5, 1e-12);
+  EXPECT_NEAR(d.mr_psig, 409.5, 1e-12);
+  EXPECT_EQ(d.loco_bc_psig, 0.0);
+  EXPECT_NEAR(d.speed_mph, kSpeedMaxMph, 1e-12);
+  EXPECT_NEAR(d.speed_mph, 327.67, 1e-12);
+
+  // Speed: int16, -327.68..327.67 mph.
+  for (const double low : {-1000.0, -327.685, -std::numeric_limits<double>::infinity()}) {
+    EncodeGauges(Gauges{0.0, 0.0, 0.0, 0.0, low}, kDefaultGaugesId, &f);
+    EXPECT_EQ(f.data[6], 0x00) << low;
+    EXPECT_EQ(f.data[7], 0x80) << low;
+    ASSERT_EQ(DecodeGauges(f, kDefaultGaugesId, &d), RejectReason::kNone);
+    EXPECT_NEAR(d.speed_mph, -327.68, 1e-12) << low;
+  }
+  EncodeGauges(Gauges{0.0, 0.0, 0.0, 0.0, 327.674}, kDefaultGaugesId, &f);
+  EXPECT_EQ(f.data[6], 0xFF);
+  EXPECT_EQ(f.data[7], 0x7F);
+  EncodeGauges(Gauges{0.0, 0.0, 0.0, 0.0, std::nan("")}, kDefaultGaugesId, &f);
+  EXPECT_EQ(f.data[6], 0x00);
   EXPECT_EQ(f.data[7], 0x00);
+  // To the nearest 0.01 mph on both sides of zero (halves away from zero, as the DBC).
+  const struct {
+    double mph;
+    int raw;
+  } cases[] = {{0.0049, 0}, {0.0051, 1}, {-0.0049, 0}, {-0.0051, -1}, {-0.0151, -2}};
+  for (const auto& c : cases) {
+    EncodeGauges(Gauges{0.0, 0.0, 0.0, 0.0, c.mph}, kDefaultGaugesId, &f);
+    const auto raw = static_cast<std::int16_t>(f.data[6] | (f.data[7] << 8));
+    EXPECT_EQ(raw, c.raw) << c.mph;
+  }
+}
+
+TEST(Gauges, MphConversion) {
+  // 1 mph = 1609.344 m / 3600 s = 0.44704 m/s exactly.
+  EXPECT_NEAR(MphToMps(1.0), 1609.344 / 3600.0, 1e-15);
+  EXPECT_NEAR(MpsToMph(26.8224), 60.0, 1e-12);
+  EXPECT_NEAR(MpsToMph(-10.0), -22.369362920544, 1e-9);
 }
 
 TEST(Gauges, Rejects) {

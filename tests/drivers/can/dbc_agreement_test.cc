@@ -6,8 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdint>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -106,7 +108,8 @@ TEST(DbcAgreement, IdsLengthsAndCycleTimes) {
     EXPECT_EQ(m.transmitter, e.transmitter) << e.name;
     for (const auto& s : m.signals) {
       EXPECT_TRUE(s.little_endian) << e.name << "." << s.name;  // Intel byte order throughout
-      EXPECT_FALSE(s.is_signed) << e.name << "." << s.name;
+      // The speed is the only signed signal.
+      EXPECT_EQ(s.is_signed, s.name == "Speed") << e.name << "." << s.name;
     }
   }
   EXPECT_EQ(Dbc().nodes, (std::vector<std::string>{"STAND", "EMULATOR"}));
@@ -122,12 +125,34 @@ TEST(DbcAgreement, ScalingsAndRanges) {
   EXPECT_DOUBLE_EQ(Signal(cmd, "IndependentBrake").factor, 100.0 * kFractionPerBit);
   EXPECT_DOUBLE_EQ(Signal(cmd, "IndependentBrake").maximum,
                    100.0 * kFractionPerBit * kFractionRawMax);
+  for (const char* n : {"Throttle", "DynamicBrake"}) {
+    EXPECT_EQ(Signal(cmd, n).start_bit, std::string(n) == "Throttle" ? 32 : 36) << n;
+    EXPECT_EQ(Signal(cmd, n).length, 4) << n;
+    EXPECT_DOUBLE_EQ(Signal(cmd, n).factor, 1.0) << n;
+    EXPECT_DOUBLE_EQ(Signal(cmd, n).minimum, 0.0) << n;
+    EXPECT_DOUBLE_EQ(Signal(cmd, n).maximum, kNotchMax) << n;
+  }
   const DbcMessage& g = Message("EMULATOR_GAUGES");
+  const int starts[4] = {0, 12, 24, 36};
+  int i = 0;
   for (const char* n : {"ER", "BP", "MR", "LocoBC"}) {
+    EXPECT_EQ(Signal(g, n).start_bit, starts[i++]) << n;
+    EXPECT_EQ(Signal(g, n).length, 12) << n;
     EXPECT_DOUBLE_EQ(Signal(g, n).factor, kPsiPerBit) << n;
     EXPECT_DOUBLE_EQ(Signal(g, n).maximum, kGaugeMaxPsi) << n;
+    EXPECT_DOUBLE_EQ(kGaugeRawMax * kPsiPerBit, kGaugeMaxPsi) << n;
     EXPECT_EQ(Signal(g, n).unit, "psi") << n;
   }
+  const DbcSignal& speed = Signal(g, "Speed");
+  EXPECT_EQ(speed.start_bit, 48);
+  EXPECT_EQ(speed.length, 16);
+  EXPECT_TRUE(speed.is_signed);
+  EXPECT_DOUBLE_EQ(speed.factor, kMphPerBit);
+  EXPECT_DOUBLE_EQ(speed.minimum, kSpeedMinMph);
+  EXPECT_DOUBLE_EQ(speed.maximum, kSpeedMaxMph);
+  EXPECT_DOUBLE_EQ(kSpeedRawMin * kMphPerBit, kSpeedMinMph);
+  EXPECT_DOUBLE_EQ(kSpeedRawMax * kMphPerBit, kSpeedMaxMph);
+  EXPECT_EQ(speed.unit, "mph");
   const DbcMessage& st = Message("EMULATOR_STATUS");
   EXPECT_DOUBLE_EQ(Signal(st, "FlowIndicator").factor, kCfmPerBit);
   EXPECT_DOUBLE_EQ(Signal(st, "FlowIndicator").maximum, kFlowMaxCfm);
@@ -154,21 +179,35 @@ std::vector<StandCommand> CommandCases() {
   std::vector<StandCommand> v;
   // Edges: every handle, fractions at 0, 1 and either side of a half-LSB boundary (exact ties
   // are left out: there the two encoders may round apart, both within half an LSB), counter 0
-  // and 15.
+  // and 15, and the power controls idle, throttle 1 and 8, dynamic brake 1 and 8.
+  const std::uint8_t power[5][2] = {{0, 0}, {1, 0}, {kNotchMax, 0}, {0, 1}, {0, kNotchMax}};
+  int edge = 0;
   for (std::uint8_t h = 0; h <= kHandleMax; ++h) {
     for (double frac : {0.0, 0.0024, 0.0026, 0.5, 0.9974, 0.9976, 1.0}) {
       for (std::uint8_t counter : {std::uint8_t{0}, std::uint8_t{15}}) {
-        v.push_back({h, frac, 1.0 - frac, counter == 15, counter});
+        const auto& p = power[edge++ % 5];
+        v.push_back({h, frac, 1.0 - frac, counter == 15, counter, p[0], p[1]});
       }
     }
+  }
+  // Every valid notch pair once (throttle 0..8 with dynamic brake 0, and the reverse).
+  for (std::uint8_t n = 0; n <= kNotchMax; ++n) {
+    v.push_back({kHandleRelease, 0.0, 0.0, false, 0, n, 0});
+    v.push_back({kHandleRelease, 0.0, 0.0, false, 0, 0, n});
   }
   std::mt19937 rng(20240611);
   std::uniform_int_distribution<int> handle(0, kHandleMax);
   std::uniform_real_distribution<double> frac(0.0, 1.0);
   std::uniform_int_distribution<int> counter(0, 15);
+  std::uniform_int_distribution<int> notch(1, kNotchMax);
+  std::uniform_int_distribution<int> which(0, 2);  // idle, throttle, dynamic brake
   for (int i = 0; i < 2000; ++i) {
-    v.push_back({static_cast<std::uint8_t>(handle(rng)), frac(rng), frac(rng),
-                 counter(rng) % 2 == 1, static_cast<std::uint8_t>(counter(rng))});
+    StandCommand c{static_cast<std::uint8_t>(handle(rng)), frac(rng), frac(rng),
+                   counter(rng) % 2 == 1, static_cast<std::uint8_t>(counter(rng))};
+    const int w = which(rng);
+    if (w == 1) c.throttle_notch = static_cast<std::uint8_t>(notch(rng));
+    if (w == 2) c.dynamic_brake_notch = static_cast<std::uint8_t>(notch(rng));
+    v.push_back(c);
   }
   return v;
 }
@@ -185,6 +224,8 @@ TEST(DbcAgreement, CommandCodecToDbc) {
     EXPECT_NEAR(Decode(m, "IndependentBrake", f), 100.0 * c.independent_fraction,
                 HalfLsb(m, "IndependentBrake"));
     EXPECT_EQ(Decode(m, "BailOff", f), c.bail_off ? 1.0 : 0.0);
+    EXPECT_EQ(Decode(m, "Throttle", f), c.throttle_notch);
+    EXPECT_EQ(Decode(m, "DynamicBrake", f), c.dynamic_brake_notch);
     EXPECT_EQ(Decode(m, "AliveCounter", f), c.counter);
     EXPECT_EQ(Decode(m, "CRC8", f), Crc8J1850(f.data, 7));
     for (int bit = 0; bit < 64; ++bit) {
@@ -205,6 +246,8 @@ TEST(DbcAgreement, CommandDbcToCodec) {
     config::EncodeSignal(Signal(m, "ServiceZonePosition"), 100.0 * c.service_fraction, f.data);
     config::EncodeSignal(Signal(m, "IndependentBrake"), 100.0 * c.independent_fraction, f.data);
     config::EncodeSignal(Signal(m, "BailOff"), c.bail_off ? 1.0 : 0.0, f.data);
+    config::EncodeSignal(Signal(m, "Throttle"), c.throttle_notch, f.data);
+    config::EncodeSignal(Signal(m, "DynamicBrake"), c.dynamic_brake_notch, f.data);
     config::EncodeSignal(Signal(m, "AliveCounter"), c.counter, f.data);
     config::InsertRaw(Signal(m, "CRC8"), Crc8J1850(f.data, 7), f.data);
     StandCommand d;
@@ -214,6 +257,8 @@ TEST(DbcAgreement, CommandDbcToCodec) {
     EXPECT_NEAR(d.independent_fraction, c.independent_fraction, 0.5 * kFractionPerBit * (1 + 1e-9));
     EXPECT_EQ(d.bail_off, c.bail_off);
     EXPECT_EQ(d.counter, c.counter);
+    EXPECT_EQ(d.throttle_notch, c.throttle_notch);
+    EXPECT_EQ(d.dynamic_brake_notch, c.dynamic_brake_notch);
     // And the two encoders make the same bytes.
     CanFrame e;
     EncodeCommand(c, m.id, &e);
@@ -251,49 +296,130 @@ TEST(DbcAgreement, CommandReservedBitsAreRejected) {
           << owner->name << " bit " << bit;
     }
   }
-  // byte 3 bits 1..7, bytes 4-5, byte 6 bits 4..7.
-  EXPECT_EQ(reserved_count, 7 + 16 + 4);
+  // byte 3 bits 1..7, byte 5, byte 6 bits 4..7 (byte 4 is Throttle and DynamicBrake).
+  EXPECT_EQ(reserved_count, 7 + 8 + 4);
+}
+
+TEST(DbcAgreement, CommandNotchRangeAndInterlock) {
+  // Every raw pair of the two 4-bit signals, written through the DBC: the codec accepts
+  // exactly the pairs within the DBC's [0|8] with at most one nonzero (the interlock the DBC
+  // comment states), and rejects the rest as out of range.
+  const DbcMessage& m = Message("STAND_COMMAND");
+  const DbcSignal& throttle = Signal(m, "Throttle");
+  const DbcSignal& dynamic = Signal(m, "DynamicBrake");
+  EXPECT_NE(throttle.comment.find("interlock"), std::string::npos) << throttle.comment;
+  int accepted = 0;
+  for (int t = 0; t < 16; ++t) {
+    for (int db = 0; db < 16; ++db) {
+      CanFrame f;
+      EncodeCommand(StandCommand{}, m.id, &f);
+      config::InsertRaw(throttle, static_cast<std::uint64_t>(t), f.data);
+      config::InsertRaw(dynamic, static_cast<std::uint64_t>(db), f.data);
+      config::InsertRaw(Signal(m, "CRC8"), Crc8J1850(f.data, 7), f.data);
+      StandCommand d;
+      const bool valid = t <= throttle.maximum && db <= dynamic.maximum && (t == 0 || db == 0);
+      ASSERT_EQ(DecodeCommand(f, m.id, &d), valid ? RejectReason::kNone : RejectReason::kOutOfRange)
+          << "Throttle " << t << " DynamicBrake " << db;
+      if (valid) {
+        ++accepted;
+        EXPECT_EQ(d.throttle_notch, t);
+        EXPECT_EQ(d.dynamic_brake_notch, db);
+      }
+    }
+  }
+  EXPECT_EQ(accepted, 17);
 }
 
 // ------------------------------------------------------------------------------------------
 // EMULATOR_GAUGES.
 
 std::vector<Gauges> GaugeCases() {
-  std::vector<Gauges> v = {{0.0, 0.0, 0.0, 0.0},
-                           {kGaugeMaxPsi, kGaugeMaxPsi, kGaugeMaxPsi, kGaugeMaxPsi},
-                           {90.0, 89.96, 140.0, 64.04},
-                           {0.06, 0.0499, 6553.46, 6553.44}};
+  // Edges (ties left out, as for the command), then random values over the whole ranges and
+  // over the working ranges of a rig.
+  std::vector<Gauges> v = {{0.0, 0.0, 0.0, 0.0, 0.0},
+                           {kGaugeMaxPsi, kGaugeMaxPsi, kGaugeMaxPsi, kGaugeMaxPsi, kSpeedMaxMph},
+                           {0.0, 0.0, 0.0, 0.0, kSpeedMinMph},
+                           {90.0, 89.96, 140.0, 64.04, 49.996},
+                           {0.06, 0.0499, 409.46, 409.44, -0.0049},
+                           {0.04, 0.051, 0.0, 0.0, -0.0051},
+                           {1.0, 2.0, 3.0, 4.0, 0.0051},
+                           {1.0, 2.0, 3.0, 4.0, 327.664},
+                           {1.0, 2.0, 3.0, 4.0, -327.676}};
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> psi(0.0, kGaugeMaxPsi);
+  std::uniform_real_distribution<double> mph(kSpeedMinMph, kSpeedMaxMph);
   std::uniform_real_distribution<double> working(0.0, 160.0);  // the pressures a rig shows
-  for (int i = 0; i < 1000; ++i) v.push_back({psi(rng), psi(rng), psi(rng), psi(rng)});
-  for (int i = 0; i < 1000; ++i)
-    v.push_back({working(rng), working(rng), working(rng), working(rng)});
+  std::uniform_real_distribution<double> train(-80.0, 80.0);   // freight speeds, both ways
+  for (int i = 0; i < 1000; ++i) v.push_back({psi(rng), psi(rng), psi(rng), psi(rng), mph(rng)});
+  for (int i = 0; i < 1000; ++i) {
+    v.push_back({working(rng), working(rng), working(rng), working(rng), train(rng)});
+  }
   return v;
+}
+
+constexpr int kGaugeSignals = 5;
+const char* const kGaugeNames[kGaugeSignals] = {"ER", "BP", "MR", "LocoBC", "Speed"};
+
+void GaugeValues(const Gauges& g, double out[kGaugeSignals]) {
+  out[0] = g.er_psig;
+  out[1] = g.bp_psig;
+  out[2] = g.mr_psig;
+  out[3] = g.loco_bc_psig;
+  out[4] = g.speed_mph;
 }
 
 TEST(DbcAgreement, GaugesBothWays) {
   const DbcMessage& m = Message("EMULATOR_GAUGES");
-  const char* names[4] = {"ER", "BP", "MR", "LocoBC"};
   for (const Gauges& g : GaugeCases()) {
-    const double in[4] = {g.er_psig, g.bp_psig, g.mr_psig, g.loco_bc_psig};
+    double in[kGaugeSignals];
+    GaugeValues(g, in);
     CanFrame f;
     EncodeGauges(g, m.id, &f);
-    for (int i = 0; i < 4; ++i)
-      EXPECT_NEAR(Decode(m, names[i], f), in[i], HalfLsb(m, names[i])) << names[i];
+    for (int i = 0; i < kGaugeSignals; ++i) {
+      EXPECT_NEAR(Decode(m, kGaugeNames[i], f), in[i], HalfLsb(m, kGaugeNames[i]))
+          << kGaugeNames[i] << " " << in[i];
+    }
 
     CanFrame r;
     r.id = m.id;
     r.dlc = static_cast<std::uint8_t>(m.dlc);
-    for (int i = 0; i < 4; ++i) config::EncodeSignal(Signal(m, names[i]), in[i], r.data);
+    for (int i = 0; i < kGaugeSignals; ++i)
+      config::EncodeSignal(Signal(m, kGaugeNames[i]), in[i], r.data);
     Gauges d;
     ASSERT_EQ(DecodeGauges(r, m.id, &d), RejectReason::kNone);
-    const double out[4] = {d.er_psig, d.bp_psig, d.mr_psig, d.loco_bc_psig};
+    double out[kGaugeSignals];
+    GaugeValues(d, out);
     for (int i = 0; i < 4; ++i)
-      EXPECT_NEAR(out[i], in[i], 0.5 * kPsiPerBit * (1 + 1e-9)) << names[i];
+      EXPECT_NEAR(out[i], in[i], 0.5 * kPsiPerBit * (1 + 1e-9)) << kGaugeNames[i];
+    EXPECT_NEAR(out[4], in[4], 0.5 * kMphPerBit * (1 + 1e-9)) << "Speed";
     for (int i = 0; i < 8; ++i) EXPECT_EQ(r.data[i], f.data[i]) << "byte " << i;
   }
-  EXPECT_EQ(UncoveredBits(m), 0u);  // all 64 bits are gauges
+  EXPECT_EQ(UncoveredBits(m), 0u);  // all 64 bits are signals
+}
+
+TEST(DbcAgreement, GaugesSaturateLikeTheDbc) {
+  // Out-of-range values: the codec clamps to the signal ranges exactly as the DBC's
+  // physical-to-raw does (same bytes), and both read back the range's end.
+  const DbcMessage& m = Message("EMULATOR_GAUGES");
+  const double inf = std::numeric_limits<double>::infinity();
+  const Gauges cases[] = {{409.56, 500.0, 1e9, inf, 327.675}, {-0.06, -5.0, -1e9, -inf, -327.685},
+                          {0.0, 0.0, 0.0, 0.0, 1e6},          {0.0, 0.0, 0.0, 0.0, -1e6},
+                          {0.0, 0.0, 0.0, 0.0, inf},          {0.0, 0.0, 0.0, 0.0, -inf}};
+  for (const Gauges& g : cases) {
+    double in[kGaugeSignals];
+    GaugeValues(g, in);
+    CanFrame f;
+    EncodeGauges(g, m.id, &f);
+    std::uint8_t r[8] = {};
+    for (int i = 0; i < kGaugeSignals; ++i)
+      config::EncodeSignal(Signal(m, kGaugeNames[i]), in[i], r);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(f.data[i], r[i]) << "byte " << i << " speed " << in[4];
+    for (int i = 0; i < kGaugeSignals; ++i) {
+      const DbcSignal& s = Signal(m, kGaugeNames[i]);
+      const double expect = std::clamp(in[i], s.minimum, s.maximum);
+      EXPECT_NEAR(Decode(m, kGaugeNames[i], f), expect, 1e-9) << kGaugeNames[i] << " " << in[i];
+    }
+  }
 }
 
 // ------------------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <lcm/lcm-cpp.hpp>
 #include <memory>
@@ -17,6 +18,7 @@
 #include "brake_hil/cars_t.hpp"
 #include "brake_hil/loop_stats_t.hpp"
 #include "brake_hil/stand_command_t.hpp"
+#include "brake_hil/train_motion_t.hpp"
 #include "brake_hil/valve_state_t.hpp"
 #include "drivers/lcm/lcm_message_summary.h"
 
@@ -70,6 +72,15 @@ TrainSnapshot MakeTrain(int nodes, int cars) {
     t.car_bc_kpag[i] = Distinct(i + 3000);
     t.car_mode[i] = static_cast<std::uint8_t>(i % 4);
   }
+  // Motion: vehicle 0 the locomotive, then the cars; coupler i between vehicle i and i + 1.
+  for (int i = 0; i <= cars; ++i) {
+    t.veh_s_m[i] = 5000.0 - 15.5 * i - 1e-7 * i * i;
+    t.veh_v_mps[i] = Distinct(i + 4000) * 1e-2;
+    t.veh_a_mps2[i] = -0.3 + 1e-4 * i;
+    t.veh_brake_force_n[i] = Distinct(i + 5000) * 10.0;
+  }
+  for (int i = 0; i < cars; ++i) t.coupler_force_n[i] = (i % 2 == 0 ? 1.0 : -1.0) * Distinct(i);
+  t.train_speed_mps = 12.345678;
   return t;
 }
 
@@ -97,6 +108,9 @@ TEST(LcmPublisherTest, ValveRoundTripsEveryField) {
   v.flow_kg_s = -0.0123;
   v.loco_bc_kpag = 310.5;
   v.penalty_active = true;
+  v.speed_mps = -3.0625;  // backwards
+  v.throttle_notch = 0;
+  v.dynamic_brake_notch = 7;
   v.stand_timeout = false;
   v.deadline_fault = true;
   v.emergency = false;
@@ -130,6 +144,9 @@ TEST(LcmPublisherTest, ValveRoundTripsEveryField) {
   EXPECT_FALSE(m.stand_timeout);
   EXPECT_TRUE(m.deadline_fault);
   EXPECT_FALSE(m.emergency);
+  EXPECT_EQ(m.speed_mps, -3.0625);
+  EXPECT_EQ(m.throttle_notch, 0);
+  EXPECT_EQ(m.dynamic_brake_notch, 7);
   EXPECT_EQ(inbox.messages[1].step, 43);
   EXPECT_TRUE(inbox.messages[1].emergency);
   EXPECT_EQ(publisher->published(), 2);
@@ -171,6 +188,64 @@ TEST(LcmPublisherTest, TrainRoundTripsPipeAndCars201Nodes100Cars) {
   for (int i = 0; i < 100; ++i) EXPECT_EQ(c.mode[i], t.car_mode[i]) << "car index " << i;
   EXPECT_EQ(c.mode[3], brake_hil::cars_t::MODE_EMERGENCY);
   EXPECT_EQ(publisher->published(), 2);
+}
+
+TEST(LcmPublisherTest, MotionRoundTrips101Vehicles100CouplersForcesInKn) {
+  auto publisher = MakePublisher();
+  Inbox<brake_hil::train_motion_t> inbox;
+  publisher->lcm().subscribe("BRAKE_HIL_MOTION", &decltype(inbox)::OnMessage, &inbox);
+
+  const TrainSnapshot t = MakeTrain(201, 100);
+  ASSERT_EQ(t.veh_v_mps.size(), 101u);  // Resize: the locomotive + 100 cars
+  ASSERT_EQ(t.coupler_force_n.size(), 100u);
+  ASSERT_TRUE(publisher->PublishMotion(t));
+  Drain(publisher->lcm());
+
+  ASSERT_EQ(inbox.messages.size(), 1u);
+  EXPECT_EQ(inbox.channels[0], "BRAKE_HIL_MOTION");
+  const brake_hil::train_motion_t& m = inbox.messages[0];
+  EXPECT_EQ(m.utime, t.utime);
+  EXPECT_EQ(m.step, t.step);
+  EXPECT_EQ(m.t_s, t.t_s);
+  ASSERT_EQ(m.num_vehicles, 101);
+  EXPECT_EQ(m.s_m, t.veh_s_m);
+  EXPECT_EQ(m.v_mps, t.veh_v_mps);
+  EXPECT_EQ(m.a_mps2, t.veh_a_mps2);
+  ASSERT_EQ(m.brake_force_kn.size(), 101u);
+  for (int i = 0; i < 101; ++i)
+    EXPECT_EQ(m.brake_force_kn[i], t.veh_brake_force_n[i] * 1e-3) << "vehicle " << i;
+  ASSERT_EQ(m.num_couplers, 100);
+  ASSERT_EQ(m.coupler_force_kn.size(), 100u);
+  for (int i = 0; i < 100; ++i)
+    EXPECT_EQ(m.coupler_force_kn[i], t.coupler_force_n[i] * 1e-3) << "coupler " << i;
+  EXPECT_LT(m.coupler_force_kn[1], 0.0);           // compression keeps its sign
+  EXPECT_NEAR(m.coupler_force_kn[0], 1.0, 1e-12);  // Distinct(0) = 1000 N
+  EXPECT_EQ(m.train_speed_mps, 12.345678);
+  EXPECT_EQ(publisher->published(), 1);
+  EXPECT_EQ(publisher->publish_errors(), 0);
+}
+
+TEST(LcmPublisherTest, MotionWithMismatchedVectorsIsRefusedAndCounted) {
+  auto publisher = MakePublisher();
+  Inbox<brake_hil::train_motion_t> inbox;
+  publisher->lcm().subscribe("BRAKE_HIL_MOTION", &decltype(inbox)::OnMessage, &inbox);
+  TrainSnapshot t = MakeTrain(11, 10);
+  t.veh_a_mps2.pop_back();
+  EXPECT_FALSE(publisher->PublishMotion(t));
+  t = MakeTrain(11, 10);
+  t.coupler_force_n.push_back(0.0);  // 11 couplers for 11 vehicles
+  EXPECT_FALSE(publisher->PublishMotion(t));
+  t = MakeTrain(11, 10);
+  t.veh_brake_force_n.clear();
+  EXPECT_FALSE(publisher->PublishMotion(t));
+  EXPECT_EQ(publisher->publish_errors(), 3);
+  // No vehicles and no couplers is consistent (an empty message).
+  TrainSnapshot empty;
+  EXPECT_TRUE(publisher->PublishMotion(empty));
+  Drain(publisher->lcm());
+  ASSERT_EQ(inbox.messages.size(), 1u);
+  EXPECT_EQ(inbox.messages[0].num_vehicles, 0);
+  EXPECT_EQ(inbox.messages[0].num_couplers, 0);
 }
 
 TEST(LcmPublisherTest, TrainWithMismatchedVectorsIsRefusedAndCounted) {
@@ -294,6 +369,8 @@ TEST(LcmPublisherTest, CommandRoundTripsEveryField) {
   e.bail_off = true;
   e.er_kpag = 612.375;
   e.bp_head_kpag = 598.5;
+  e.throttle_notch = 8;
+  e.dynamic_brake_notch = 0;
   ASSERT_TRUE(publisher->PublishCommand(e));
   Drain(publisher->lcm());
   ASSERT_EQ(inbox.messages.size(), 1u);
@@ -308,6 +385,15 @@ TEST(LcmPublisherTest, CommandRoundTripsEveryField) {
   EXPECT_TRUE(m.bail_off);
   EXPECT_EQ(m.er_kpag, 612.375);
   EXPECT_EQ(m.bp_head_kpag, 598.5);
+  EXPECT_EQ(m.throttle_notch, 8);
+  EXPECT_EQ(m.dynamic_brake_notch, 0);
+  e.throttle_notch = 0;
+  e.dynamic_brake_notch = 3;
+  ASSERT_TRUE(publisher->PublishCommand(e));
+  Drain(publisher->lcm());
+  ASSERT_EQ(inbox.messages.size(), 2u);
+  EXPECT_EQ(inbox.messages[1].throttle_notch, 0);
+  EXPECT_EQ(inbox.messages[1].dynamic_brake_notch, 3);
 }
 
 TEST(LcmPublisherTest, ChannelSuffixIsAppendedToEveryChannel) {
@@ -316,6 +402,7 @@ TEST(LcmPublisherTest, ChannelSuffixIsAppendedToEveryChannel) {
   auto publisher = MakePublisher(names);
   EXPECT_EQ(publisher->channels().valve, "BRAKE_HIL_VALVE_ALT");
   EXPECT_EQ(publisher->channels().command, "BRAKE_HIL_COMMAND_ALT");
+  EXPECT_EQ(publisher->channels().motion, "BRAKE_HIL_MOTION_ALT");
   Inbox<brake_hil::cars_t> alt, plain;
   publisher->lcm().subscribe("BRAKE_HIL_CARS_ALT", &decltype(alt)::OnMessage, &alt);
   publisher->lcm().subscribe("BRAKE_HIL_CARS", &decltype(plain)::OnMessage, &plain);
@@ -341,10 +428,14 @@ TEST(LcmTypesTest, FingerprintsArePairwiseDistinct) {
   // lcm-spy and our tools identify a message by its fingerprint alone, which ignores type
   // names: two types with the same field layout would be indistinguishable.
   const std::vector<std::int64_t> fingerprints = MessageFingerprints();
-  ASSERT_EQ(fingerprints.size(), 5u);
-  EXPECT_EQ(std::set<std::int64_t>(fingerprints.begin(), fingerprints.end()).size(), 5u);
+  ASSERT_EQ(fingerprints.size(), 6u);
+  EXPECT_EQ(std::set<std::int64_t>(fingerprints.begin(), fingerprints.end()).size(), 6u);
   EXPECT_EQ(fingerprints[0], brake_hil::valve_state_t::getHash());
   EXPECT_EQ(fingerprints[4], brake_hil::stand_command_t::getHash());
+  EXPECT_EQ(fingerprints[5], brake_hil::train_motion_t::getHash());
+  // Indexed by MessageType - 1.
+  EXPECT_EQ(static_cast<int>(MessageType::kTrainMotion), 6);
+  EXPECT_STREQ(MessageTypeName(MessageType::kTrainMotion), "train_motion_t");
 }
 
 TEST(LcmTypesTest, SummaryIdentifiesEachTypeFromItsBytes) {
@@ -385,6 +476,50 @@ TEST(LcmTypesTest, SummaryIdentifiesEachTypeFromItsBytes) {
   bytes[8 + 8 + 8 + 8 + 0] = 0xFF;  // num_cars' most significant byte -> negative
   const MessageSummary n = SummarizeMessage(bytes.data(), bytes.size());
   EXPECT_FALSE(n.decoded);
+
+  brake_hil::train_motion_t motion{};
+  motion.utime = 11;
+  motion.step = 12;
+  motion.t_s = 0.012;
+  motion.num_vehicles = 3;
+  motion.s_m = motion.v_mps = motion.a_mps2 = motion.brake_force_kn = {1.0, 2.0, 3.0};
+  motion.num_couplers = 2;
+  motion.coupler_force_kn = {-12.5, 40.25};
+  motion.train_speed_mps = 4.5;
+  bytes.assign(motion.getEncodedSize(), 0);
+  ASSERT_GT(motion.encode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
+  const MessageSummary mo = SummarizeMessage(bytes.data(), bytes.size());
+  EXPECT_EQ(mo.type, MessageType::kTrainMotion);
+  ASSERT_TRUE(mo.decoded);
+  EXPECT_EQ(mo.step, 12);
+  EXPECT_EQ(mo.count, 3);
+  EXPECT_EQ(mo.speed_mps, 4.5);
+  EXPECT_EQ(mo.coupler_max_kn, 40.25);
+  EXPECT_EQ(mo.coupler_min_kn, -12.5);
+  const std::vector<std::string> columns = SummaryColumns(mo);
+  ASSERT_EQ(columns.size(), SummaryColumnNames().size());
+  const std::vector<std::string>& names = SummaryColumnNames();
+  const auto column = [&](const char* name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    EXPECT_NE(it, names.end()) << name;
+    return it == names.end() ? std::string() : columns[it - names.begin()];
+  };
+  EXPECT_EQ(column("type"), "train_motion_t");
+  EXPECT_EQ(column("speed_mps"), "4.500");
+  EXPECT_EQ(column("coupler_max_kn"), "40.250");
+  EXPECT_EQ(column("coupler_min_kn"), "-12.500");
+  EXPECT_EQ(column("throttle_notch"), "");  // not a field of train_motion_t
+
+  brake_hil::valve_state_t valve{};
+  valve.speed_mps = -1.25;
+  valve.throttle_notch = 5;
+  bytes.assign(valve.getEncodedSize(), 0);
+  ASSERT_GT(valve.encode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
+  const MessageSummary va = SummarizeMessage(bytes.data(), bytes.size());
+  ASSERT_TRUE(va.decoded);
+  EXPECT_EQ(va.speed_mps, -1.25);
+  EXPECT_EQ(va.throttle_notch, 5);
+  EXPECT_EQ(va.dynamic_brake_notch, 0);
 
   const std::uint8_t self_test[] = {'l', 'c', 'm', ' ', 's', 'e', 'l', 'f', ' ', 't'};
   EXPECT_EQ(SummarizeMessage(self_test, sizeof self_test).type, MessageType::kUnknown);

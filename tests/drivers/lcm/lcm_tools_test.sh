@@ -27,14 +27,14 @@ fail() {
 count() { awk -F, -v c="$2" -v v="$3" 'NR > 1 && $c == v { n++ } END { print n + 0 }' "$1"; }
 
 # --- 1. file:// log -> lcmlog-dump -------------------------------------------------------
-# 0.5 s at 1000 Hz = steps 0..499: 500 valve, train every 10 -> 50 pipe + 50 cars, command
-# every 50 -> 10, stats once a second -> 1 (step 0).
+# 0.5 s at 1000 Hz = steps 0..499: 500 valve, train every 10 -> 50 pipe + 50 cars + 50
+# motion, command every 50 -> 10, stats once a second -> 1 (step 0).
 "${publisher}" --lcm-url "file://${tmp}/run.lcmlog?mode=w" --rate 1000 --duration 0.5 \
   --cars 100 --train-every 10 --command-every 50 >/dev/null
 "${dump}" "${tmp}/run.lcmlog" >"${tmp}/dump.csv"
 [[ "$(head -1 "${tmp}/dump.csv" | cut -d, -f3)" == channel ]] || fail "dump header"
-for expect in BRAKE_HIL_VALVE:500 BRAKE_HIL_PIPE:50 BRAKE_HIL_CARS:50 BRAKE_HIL_COMMAND:10 \
-  BRAKE_HIL_STATS:1; do
+for expect in BRAKE_HIL_VALVE:500 BRAKE_HIL_PIPE:50 BRAKE_HIL_CARS:50 BRAKE_HIL_MOTION:50 \
+  BRAKE_HIL_COMMAND:10 BRAKE_HIL_STATS:1; do
   channel="${expect%%:*}"
   n="$(count "${tmp}/dump.csv" 3 "${channel}")"
   [[ "${n}" == "${expect##*:}" ]] || fail "log: ${channel}: ${n} events, expected ${expect##*:}"
@@ -46,7 +46,10 @@ awk -F, '$3 == "BRAKE_HIL_VALVE" { if ($8 != n + 0) { print "step " $8 " expecte
 # Cars: 100 per message (column 14 = count).
 [[ "$(awk -F, '$3 == "BRAKE_HIL_CARS" && $14 != 100' "${tmp}/dump.csv" | wc -l)" == 0 ]] ||
   fail "log: cars_t without 100 cars"
-echo "file:// log: 611 events, counts and steps as scheduled"
+# Motion: 101 vehicles (the locomotive + 100 cars), type train_motion_t, decoded.
+[[ "$(awk -F, '$3 == "BRAKE_HIL_MOTION" && ($6 != "train_motion_t" || $5 != 1 || $14 != 101)' \
+  "${tmp}/dump.csv" | wc -l)" == 0 ]] || fail "log: train_motion_t without 101 vehicles"
+echo "file:// log: 661 events, counts and steps as scheduled"
 
 # --- 3. damaged logs ------------------------------------------------------------------------
 size="$(stat -c %s "${tmp}/run.lcmlog")"
@@ -88,16 +91,18 @@ sleep 0.5  # the subscription reaches the hub asynchronously
 sleep 1  # let the hub forward the tail (its p99 forwarding delay here is ~70 ms)
 kill -INT "${probe_pid}"
 wait "${probe_pid}" || fail "lcm-probe exit $?: $(cat "${tmp}/probe.err")"
-for expect in BRAKE_HIL_VALVE:500 BRAKE_HIL_PIPE:50 BRAKE_HIL_CARS:50 BRAKE_HIL_COMMAND:10 \
-  BRAKE_HIL_STATS:1; do
+for expect in BRAKE_HIL_VALVE:500 BRAKE_HIL_PIPE:50 BRAKE_HIL_CARS:50 BRAKE_HIL_MOTION:50 \
+  BRAKE_HIL_COMMAND:10 BRAKE_HIL_STATS:1; do
   channel="${expect%%:*}"
   n="$(count "${tmp}/probe.csv" 2 "${channel}")"
   [[ "${n}" == "${expect##*:}" ]] || fail "tcpq: ${channel}: ${n} messages, expected ${expect##*:}"
 done
-# Column 24 = latency_us (commands): causality plus the publisher's 250 us frame offset.
-awk -F, '$2 == "BRAKE_HIL_COMMAND" && ($24 == "" || $24 < 250) { bad++ } END { exit bad > 0 }' \
+# Column 29 = latency_us (commands; the last column): causality plus the publisher's 250 us
+# frame offset.
+[[ "$(head -1 "${tmp}/probe.csv" | cut -d, -f29)" == latency_us ]] || fail "probe CSV header"
+awk -F, '$2 == "BRAKE_HIL_COMMAND" && ($29 == "" || $29 < 250) { bad++ } END { exit bad > 0 }' \
   "${tmp}/probe.csv" || fail "tcpq: a command latency below 250 us"
 grep -q "BRAKE_HIL_VALVE *valve_state_t *500 " "${tmp}/probe.out" ||
   fail "tcpq: summary table: $(cat "${tmp}/probe.out")"
-echo "tcpq: 611 messages received in another process, latencies >= 250 us"
+echo "tcpq: 661 messages received in another process, latencies >= 250 us"
 cat "${tmp}/probe.out"

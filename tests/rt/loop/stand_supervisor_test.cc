@@ -117,6 +117,41 @@ TEST(StandSupervisorTest, FirstFrameOnlySetsTheCounterReferenceThenCommandsApply
   EXPECT_EQ(sup.counters().accepted, 1);
 }
 
+TEST(StandSupervisorTest, NotchesReachTheEventAndAnInterlockedFrameIsARangeReject) {
+  Established e;
+  StandSupervisor& sup = e.sup;
+  const auto frame = [&](std::uint8_t throttle, std::uint8_t dynamic_brake) {
+    StandCommand c;
+    c.handle = can::kHandleRelease;
+    c.throttle_notch = throttle;
+    c.dynamic_brake_notch = dynamic_brake;
+    c.counter = e.stand.counter;
+    e.stand.counter = static_cast<std::uint8_t>((e.stand.counter + 1) & 0x0F);
+    CanFrame f;
+    can::EncodeCommand(c, kDefaultCommandId, &f);
+    return f;
+  };
+  CommandEvent ev;
+  ASSERT_TRUE(sup.Process(frame(6, 0), 40 * kMs, &ev));
+  EXPECT_EQ(ev.throttle_notch, 6);
+  EXPECT_EQ(ev.dynamic_brake_notch, 0);
+  EXPECT_EQ(sup.stand_command().throttle_notch, 6);
+  ASSERT_TRUE(sup.Process(frame(0, 8), 60 * kMs, &ev));
+  EXPECT_EQ(ev.throttle_notch, 0);
+  EXPECT_EQ(ev.dynamic_brake_notch, 8);
+  EXPECT_EQ(sup.stand_command().dynamic_brake_notch, 8);
+
+  // Both nonzero (the interlock) and a notch of 9: range rejects; the last command stays.
+  ev = CommandEvent{};
+  EXPECT_FALSE(sup.Process(frame(1, 1), 80 * kMs, &ev));
+  EXPECT_FALSE(sup.Process(frame(9, 0), 100 * kMs, &ev));
+  EXPECT_EQ(sup.counters().rejected_range, 2);
+  EXPECT_EQ(sup.stand_command().throttle_notch, 0);
+  EXPECT_EQ(sup.stand_command().dynamic_brake_notch, 8);
+  EXPECT_EQ(ev.dynamic_brake_notch, 0);  // no event produced
+  EXPECT_EQ(sup.last_valid_ns(), 60 * kMs);
+}
+
 TEST(StandSupervisorTest, EveryBadFrameChangesNothingAndIsCountedByReason) {
   Established e;
   StandSupervisor& sup = e.sup;

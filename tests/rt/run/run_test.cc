@@ -31,8 +31,9 @@ struct Counter {
     if (channel == "BRAKE_HIL_CARS") ++cars;
     if (channel == "BRAKE_HIL_STATS") ++stats;
     if (channel == "BRAKE_HIL_COMMAND") ++command;
+    if (channel == "BRAKE_HIL_MOTION") ++motion;
   }
-  int valve{0}, pipe{0}, cars{0}, stats{0}, command{0};
+  int valve{0}, pipe{0}, cars{0}, stats{0}, command{0}, motion{0};
 };
 
 TEST(PublisherThreadTest, PublishesEachChannelAtItsRateInModelTime) {
@@ -78,13 +79,15 @@ TEST(PublisherThreadTest, PublishesEachChannelAtItsRateInModelTime) {
   // 0.01 and 0.05, ..., 1.00.
   EXPECT_EQ(counter.valve, 51);
   EXPECT_EQ(counter.cars, 51);
+  EXPECT_EQ(counter.motion, 51) << "the motion channel runs on the cars' schedule";
   EXPECT_EQ(counter.pipe, 21);
   EXPECT_EQ(counter.command, 5) << "every accepted command is published";
   EXPECT_EQ(counter.stats, 1);
   EXPECT_EQ(publisher.lcm_errors(), 0);
   // A train publish counts once whether it carries the pipe, the cars or both: the cars'
-  // 51 times plus the 10 pipe times off the cars' grid (0.05, 0.15, ..., 0.95).
-  EXPECT_EQ(publisher.messages_published(), 51 + (51 + 10) + 5 + 1);
+  // 51 times plus the 10 pipe times off the cars' grid (0.05, 0.15, ..., 0.95); the motion
+  // message counts on its own (51).
+  EXPECT_EQ(publisher.messages_published(), 51 + (51 + 10) + 51 + 5 + 1);
 }
 
 TEST(VirtualStandSourceTest, SendsValidFramesOnItsScheduleFromTheScenario) {
@@ -92,8 +95,12 @@ TEST(VirtualStandSourceTest, SendsValidFramesOnItsScheduleFromTheScenario) {
   scenario.name = "test";
   scenario.duration_s = 1.0;
   config::ScenarioEvent e;
-  e.t_s = 0.1;
+  e.t_s = 0.04;  // frame 2: throttle notch 3, handle still release
+  e.power.throttle_notch = 3;
+  scenario.events.push_back(e);
+  e.t_s = 0.1;  // frame 5: full service, throttle to idle, dynamic brake notch 5
   e.handle.position = models::HandlePosition::kFullService;
+  e.power = config::PowerCommand{0, 5};
   scenario.events.push_back(e);
   constexpr std::int64_t kPeriod = 20'000'000;
   constexpr std::int64_t kEpoch = 1'000'000'000'000'000'000;
@@ -115,6 +122,9 @@ TEST(VirtualStandSourceTest, SendsValidFramesOnItsScheduleFromTheScenario) {
     // The scenario's full service is at 0.1 s = frame 5.
     EXPECT_EQ(cmd.handle, k < 5 ? drivers::can::kHandleRelease : drivers::can::kHandleFullService)
         << "frame " << k;
+    EXPECT_EQ(cmd.throttle_notch, (k >= 2 && k < 5) ? 3 : 0) << "frame " << k;
+    EXPECT_EQ(cmd.dynamic_brake_notch, k == 5 ? 5 : 0) << "frame " << k;
+    EXPECT_EQ(frames[k].data[4], k == 5 ? 0x50 : (k >= 2 ? 0x03 : 0x00)) << "frame " << k;
     EXPECT_EQ(frames[k].rx_time_ns, 5'000 + k * kPeriod + kEpoch);
   }
   EXPECT_EQ(source.counters().frames, 6u);
