@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -25,6 +26,9 @@
 #include "drivers/can/brake_stand_codec.h"
 #include "drivers/can/replay_source.h"
 #include "models/common/units.h"
+#include "models/loco_brake/loco_brake.h"
+#include "models/train/track.h"
+#include "models/train/train_dynamics.h"
 #include "rt/sim/simulate.h"
 #include "tests/test_utilities/fixtures.h"
 #include "tests/test_utilities/malloc_counter.h"
@@ -61,7 +65,23 @@ struct Rig {
     system.SetCharged();
   }
 
+  // Train motion on a level tangent (issue 4); attached by AttachTrain().
+  void AttachTrain(double speed_mps) {
+    models::TrackParams level;
+    level.segments.push_back({models::TrackSegmentType::kTangent, 20000.0});
+    track = std::make_unique<models::Track>(level);
+    const config::TrainConfig cfg = test::Freight100();
+    dynamics = std::make_unique<models::TrainDynamics>(cfg.dynamics, track.get());
+    dynamics->SetInitial(1000.0, speed_mps);
+    loco = std::make_unique<models::LocoBrake>(cfg.loco_brake, cfg.air_brake.step_s);
+    loop.set_loco_brake(loco.get());
+    loop.set_train_dynamics(dynamics.get());
+  }
+
   models::AirBrakeSystem system;
+  std::unique_ptr<models::Track> track;
+  std::unique_ptr<models::TrainDynamics> dynamics;
+  std::unique_ptr<models::LocoBrake> loco;
   ReplaySource source;
   FakeClock clock;
   StandSupervisor supervisor;
@@ -76,6 +96,24 @@ struct Rig {
 // STAND_COMMAND frames every 20 ms from `from_ms` to `to_ms` (inclusive) after the loop start,
 // shifted by `offset_ns`, with a running alive counter; `handle_at_ms(t)` gives the wire handle
 // and service fraction. rx_time_ns is relative to the start (ReplaySource's convention).
+// Same, with `command_at_ms(t)` giving the whole command (the counter is set here).
+template <typename F>
+std::vector<CanFrame> CommandFrames(std::int64_t from_ms, std::int64_t to_ms,
+                                    std::int64_t offset_ns, F command_at_ms) {
+  std::vector<CanFrame> v;
+  std::uint8_t counter = 0;
+  for (std::int64_t t_ms = from_ms; t_ms <= to_ms; t_ms += 20) {
+    can::StandCommand c = command_at_ms(static_cast<double>(t_ms));
+    c.counter = counter;
+    counter = static_cast<std::uint8_t>((counter + 1) & 0x0F);
+    CanFrame f;
+    can::EncodeCommand(c, can::kDefaultCommandId, &f);
+    f.rx_time_ns = t_ms * kMs + offset_ns;
+    v.push_back(f);
+  }
+  return v;
+}
+
 template <typename F>
 std::vector<CanFrame> Frames(std::int64_t from_ms, std::int64_t to_ms, std::int64_t offset_ns,
                              F handle_at_ms) {
@@ -105,9 +143,11 @@ TEST(HilLoopTest, TenThousandTicksAllocateNothing) {
     if (t_ms < 7000) return {can::kHandleFullService, 0.0};
     return {can::kHandleRelease, 0.0};
   }));
+  // The whole tick of issue 4: air brake, locomotive brake and train dynamics (40 mph).
+  rig.AttachTrain(17.8816);
   rig.loop.Start();
   std::int64_t n_valve = 0, n_train = 0, n_cmd = 0, n_stats = 0;
-  double min_er_kpag = 1e9, max_bc_kpag = 0.0;
+  double min_er_kpag = 1e9, max_bc_kpag = 0.0, last_speed_mps = 0.0, max_buff_n = 0.0;
   std::int64_t allocations = -1;
   bool all_ok = true;
   {
@@ -116,11 +156,13 @@ TEST(HilLoopTest, TenThousandTicksAllocateNothing) {
       all_ok = rig.loop.RunOnce() && all_ok;
       while (const drivers::ValveSnapshot* v = rig.valve.TryFront()) {
         min_er_kpag = std::min(min_er_kpag, v->er_kpag);
+        last_speed_mps = v->speed_mps;
         ++n_valve;
         rig.valve.Pop();
       }
       while (const drivers::TrainSnapshot* t = rig.train.TryFront()) {
         max_bc_kpag = std::max(max_bc_kpag, t->car_bc_kpag.front());
+        for (double f : t->coupler_force_n) max_buff_n = std::max(max_buff_n, -f);
         ++n_train;
         rig.train.Pop();
       }
@@ -155,6 +197,43 @@ TEST(HilLoopTest, TenThousandTicksAllocateNothing) {
   // car's cylinder applied.
   EXPECT_LT(min_er_kpag, models::PsiToPa(73.5 + 1.0) * 1e-3);
   EXPECT_GT(max_bc_kpag, models::PsiToPa(10.0) * 1e-3);
+  // And the train moved and braked: the speedometer is the locomotive's. Davis resistance
+  // alone at 40 mph (100 * 2.79 kN + 4.87 kN on 13.14 Gg: 0.0216 m/s^2) takes 0.22 m/s off in
+  // 10 s; the 5 s of service braking must take more. The brakes bunched the couplers.
+  EXPECT_EQ(last_speed_mps, rig.dynamics->v_mps(0));
+  EXPECT_LT(last_speed_mps, 17.8816 - 0.25);
+  EXPECT_GT(last_speed_mps, 0.0);
+  EXPECT_GT(max_buff_n, 1e3);
+}
+
+// The stand's throttle drives the locomotive, and a penalty (the stand falls silent) drops
+// the throttle to idle, as the pneumatic control switch does.
+TEST(HilLoopTest, StandThrottleDrivesTheTrainAndAPenaltyCutsIt) {
+  Rig rig(CommandFrames(0, 2000, 0, [](double) {
+    can::StandCommand c;
+    c.handle = can::kHandleRelease;
+    c.throttle_notch = 8;
+    return c;
+  }));
+  rig.AttachTrain(0.0);
+  rig.loop.Start();
+  double speed_at_2s = 0.0;
+  for (int i = 0; i < 4000; ++i) {
+    ASSERT_TRUE(rig.loop.RunOnce());
+    if (i == 1999) {
+      speed_at_2s = rig.dynamics->v_mps(0);
+      EXPECT_EQ(rig.dynamics->throttle_notch(), 8);
+      EXPECT_FALSE(rig.supervisor.penalty_active());
+    }
+  }
+  // Notch 8 from rest: TE_max (409 kN) over ~13,600 t less the slack run-out, so the train
+  // gains speed (> 0.02 m/s in 2 s; a rigid train would reach 2 s * 409 kN / 13.6 Mkg =
+  // 0.06 m/s); the couplers took load.
+  EXPECT_GT(speed_at_2s, 0.02);
+  // 500 ms after the last frame (2.0 s) the penalty applies and the throttle is idle.
+  EXPECT_TRUE(rig.supervisor.penalty_active());
+  EXPECT_EQ(rig.dynamics->throttle_notch(), 0);
+  EXPECT_EQ(rig.supervisor.stand_command().throttle_notch, 8);  // what the stand last said
 }
 
 // (b) Catch-up and resync on a FakeClock.
