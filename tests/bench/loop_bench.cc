@@ -1,7 +1,8 @@
 // Benchmarks of the real-time loop.
 //
 // BM_HilLoopTick/cars:N: one HilLoop::RunOnce() (one 1 ms tick: drain the CAN source, run the
-//   stand supervisor, step the air brake and the locomotive brake, fill and push the valve
+//   stand supervisor, step the air brake, the locomotive brake and the train dynamics (issue 4:
+//   the train moving at 40 mph on a level tangent, reset with the air brake), fill and push the valve
 //   snapshot every tick, a command event per accepted frame, a train snapshot every 10 ticks and
 //   loop statistics every 1000 ticks) for the freight-100 train resized to N cars, as
 //   `brake-hil run` wires it: a FakeClock (so the loop never sleeps: the time measured is
@@ -28,6 +29,8 @@
 #include <vector>
 
 #include "config/loader/train_config.h"
+#include "models/train/track.h"
+#include "models/train/train_dynamics.h"
 #include "drivers/can/brake_stand_codec.h"
 #include "drivers/can/can_frame.h"
 #include "drivers/can/replay_source.h"
@@ -130,6 +133,13 @@ void BM_HilLoopTick(benchmark::State& state) {
                    rt::HilLoopRings{&valve, &train, &commands, &stats}, options);
   const models::LocoBrake loco(active.train.loco_brake, active.train.air_brake.step_s);
   loop.set_loco_brake(&loco);
+  models::TrackParams level;
+  level.segments.push_back({models::TrackSegmentType::kTangent, 20000.0});
+  const models::Track track(level);
+  models::TrainDynamics dynamics_start(active.train.dynamics, &track);
+  dynamics_start.SetInitial(1000.0, 40.0 * 0.44704);
+  models::TrainDynamics dynamics(dynamics_start);
+  loop.set_train_dynamics(&dynamics);
   loop.Start();
 
   bool ok = true;
@@ -140,6 +150,7 @@ void BM_HilLoopTick(benchmark::State& state) {
       // Copy assignment between equal-sized objects (no allocation); untimed anyway.
       state.PauseTiming();
       *system = *active.system;
+      dynamics = dynamics_start;
       source.Restart(loop.next_tick_ns());
       in_window = 0;
       state.ResumeTiming();
