@@ -34,6 +34,7 @@ brake_hil_add_e2e(bad_frames bad_frames_test.sh 120)
 brake_hil_add_e2e(flood flood_test.sh 120)
 brake_hil_add_e2e(link_down_up link_down_up_test.sh 120)
 brake_hil_add_e2e(gauges gauges_test.sh 120)
+brake_hil_add_e2e(motion motion_test.sh 120)
 
 # Start-up errors need no CAN at all: run on the host.
 add_test(NAME e2e_exit_codes
