@@ -555,7 +555,7 @@ TrainConfig LoadTrain(const std::string& path) {
   try {
     const models::AirBrakeSystem sys(cfg.air_brake);
     (void)sys;
-    const models::Track level(models::TrackParams{{{models::TrackSegmentType::kTangent, 1000.0}}});
+    const models::Track level(models::LevelTangentTrack());
     const models::TrainDynamics dyn(cfg.dynamics, &level);
     (void)dyn;
   } catch (const std::invalid_argument& e) {

@@ -41,6 +41,18 @@ struct TrackSegmentParams {
   double superelevation_m{0.0};
 };
 
+/// Segment builders (SI; see TrackSegmentParams).
+inline TrackSegmentParams TangentSegment(double length_m, double grade = 0.0) {
+  return {TrackSegmentType::kTangent, length_m, grade, 0.0, 0.0};
+}
+inline TrackSegmentParams SpiralSegment(double length_m, double grade = 0.0) {
+  return {TrackSegmentType::kSpiral, length_m, grade, 0.0, 0.0};
+}
+inline TrackSegmentParams CurveSegment(double length_m, double grade, double curvature_1pm,
+                                       double superelevation_m) {
+  return {TrackSegmentType::kCurve, length_m, grade, curvature_1pm, superelevation_m};
+}
+
 struct TrackParams {
   std::vector<TrackSegmentParams> segments;  ///< in +s order, at least one
   /// Distance between the rails' contact points for superelevation -> cant: 1.5 m for
@@ -50,6 +62,14 @@ struct TrackParams {
   Eigen::Vector3d origin_m{0, 0, 0};  ///< R^t(s_begin)
   double heading_begin_rad{0.0};      ///< psi(s_begin)
 };
+
+/// A level tangent of `length_m` from s = 0 (beyond its ends the track continues straight, so
+/// it is a level tangent without end): the default track.
+inline TrackParams LevelTangentTrack(double length_m = 20000.0) {
+  TrackParams p;
+  p.segments.push_back(TangentSegment(length_m));
+  return p;
+}
 
 /// The track frame at one s, and the s-derivatives the trajectory-coordinate equations need.
 struct TrackPoint {

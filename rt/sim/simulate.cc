@@ -66,9 +66,7 @@ void WriteRow(const AirBrakeSystem& s, const models::TrainDynamics* dyn, double 
 
 models::TrackParams TrackForScenario(const config::Scenario& scenario) {
   if (!scenario.track_file.empty()) return config::LoadTrack(scenario.track_file);
-  models::TrackParams level;
-  level.segments.push_back({models::TrackSegmentType::kTangent, 20000.0});
-  return level;
+  return models::LevelTangentTrack();
 }
 
 std::int64_t StepsPerRow(double every_s, double step_s) {

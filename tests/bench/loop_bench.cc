@@ -2,9 +2,9 @@
 //
 // BM_HilLoopTick/cars:N: one HilLoop::RunOnce() (one 1 ms tick: drain the CAN source, run the
 //   stand supervisor, step the air brake, the locomotive brake and the train dynamics (issue 4:
-//   the train moving at 40 mph on a level tangent, reset with the air brake), fill and push the valve
-//   snapshot every tick, a command event per accepted frame, a train snapshot every 10 ticks and
-//   loop statistics every 1000 ticks) for the freight-100 train resized to N cars, as
+//   the train moving at 40 mph on a level tangent, reset with the air brake), fill and push the
+//   valve snapshot every tick, a command event per accepted frame, a train snapshot every 10 ticks
+//   and loop statistics every 1000 ticks) for the freight-100 train resized to N cars, as
 //   `brake-hil run` wires it: a FakeClock (so the loop never sleeps: the time measured is
 //   compute only), a ReplaySource carrying a valid full-service STAND_COMMAND every 20 ms, and
 //   every ring drained after each tick (a few pops: the consumer's share is negligible and is
@@ -29,14 +29,14 @@
 #include <vector>
 
 #include "config/loader/train_config.h"
-#include "models/train/track.h"
-#include "models/train/train_dynamics.h"
 #include "drivers/can/brake_stand_codec.h"
 #include "drivers/can/can_frame.h"
 #include "drivers/can/replay_source.h"
 #include "drivers/common/hil_snapshot.h"
 #include "models/air_brake/air_brake_system.h"
 #include "models/loco_brake/loco_brake.h"
+#include "models/train/track.h"
+#include "models/train/train_dynamics.h"
 #include "rt/loop/clock.h"
 #include "rt/loop/hil_loop.h"
 #include "rt/loop/spsc_ring.h"
@@ -133,9 +133,7 @@ void BM_HilLoopTick(benchmark::State& state) {
                    rt::HilLoopRings{&valve, &train, &commands, &stats}, options);
   const models::LocoBrake loco(active.train.loco_brake, active.train.air_brake.step_s);
   loop.set_loco_brake(&loco);
-  models::TrackParams level;
-  level.segments.push_back({models::TrackSegmentType::kTangent, 20000.0});
-  const models::Track track(level);
+  const models::Track track(models::LevelTangentTrack());
   models::TrainDynamics dynamics_start(active.train.dynamics, &track);
   dynamics_start.SetInitial(1000.0, 40.0 * 0.44704);
   models::TrainDynamics dynamics(dynamics_start);

@@ -171,7 +171,7 @@ const ActiveMotion& GetActiveMotion(int cars, int track_kind) {
   models::TrackParams tp;
   double head_s = 0.0;
   if (track_kind == 0) {
-    tp.segments.push_back({models::TrackSegmentType::kTangent, 20000.0});
+    tp = models::LevelTangentTrack();
   } else {
     tp = cfg::LoadTrack(kSourceDir + "/config/tracks/hilly-curve.yaml");
     // Head near the end of the first curve's exit spiral so the train spans spiral, curve and

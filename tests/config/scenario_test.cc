@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "tests/test_utilities/config_errors.h"
+
 namespace brake_hil::config {
 namespace {
 
@@ -35,21 +37,9 @@ std::string Write(const std::string& text) {
   return p.string();
 }
 
-ConfigError LoadError(const std::string& path) {
-  try {
-    LoadScenario(path);
-  } catch (const ConfigError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no ConfigError loading " << path;
-  return ConfigError("", "", "");
-}
 
 void ExpectError(const std::string& path, const std::string& key, const std::string& reason_part) {
-  const ConfigError e = LoadError(path);
-  EXPECT_EQ(e.file(), path);
-  EXPECT_EQ(e.key(), key);
-  EXPECT_NE(e.reason().find(reason_part), std::string::npos) << "reason: " << e.reason();
+  test::ExpectConfigError(LoadScenario, path, key, reason_part);
 }
 
 // ------------------------------------------------------------------------------------------

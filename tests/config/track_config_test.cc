@@ -8,6 +8,7 @@
 
 #include "models/common/units.h"
 #include "models/train/track.h"
+#include "tests/test_utilities/config_errors.h"
 
 namespace brake_hil::config {
 namespace {
@@ -21,21 +22,9 @@ std::string SourceDir() {
 std::string Shipped(const std::string& name) { return SourceDir() + "/config/tracks/" + name; }
 std::string Bad(const std::string& name) { return SourceDir() + "/tests/config/bad/" + name; }
 
-ConfigError LoadError(const std::string& path) {
-  try {
-    LoadTrack(path);
-  } catch (const ConfigError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no ConfigError loading " << path;
-  return ConfigError("", "", "");
-}
 
 void ExpectError(const std::string& path, const std::string& key, const std::string& reason_part) {
-  const ConfigError e = LoadError(path);
-  EXPECT_EQ(e.file(), path);
-  EXPECT_EQ(e.key(), key);
-  EXPECT_NE(e.reason().find(reason_part), std::string::npos) << "reason: " << e.reason();
+  test::ExpectConfigError(LoadTrack, path, key, reason_part);
 }
 
 constexpr double kInch = models::kMetersPerInch;

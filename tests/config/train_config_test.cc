@@ -13,6 +13,7 @@
 #include "models/air_brake/air_brake_system.h"
 #include "models/brake_pipe/brake_pipe.h"
 #include "models/common/units.h"
+#include "tests/test_utilities/config_errors.h"
 
 namespace brake_hil::config {
 namespace {
@@ -67,27 +68,14 @@ std::string Variant(const std::string& from, const std::string& to,
   return p.string();
 }
 
-// Loads `path`, expecting a ConfigError; returns it.
-ConfigError LoadError(const std::string& path) {
-  try {
-    LoadTrain(path);
-  } catch (const ConfigError& e) {
-    return e;
-  }
-  ADD_FAILURE() << "no ConfigError loading " << path;
-  return ConfigError("", "", "");
-}
+ConfigError LoadError(const std::string& path) { return test::LoadErrorOf(LoadTrain, path); }
 
 bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
 }
 
 void ExpectError(const std::string& path, const std::string& key, const std::string& reason_part) {
-  const ConfigError e = LoadError(path);
-  EXPECT_EQ(e.file(), path);
-  EXPECT_EQ(e.key(), key);
-  EXPECT_TRUE(Contains(e.reason(), reason_part)) << "reason: " << e.reason();
-  EXPECT_EQ(std::string(e.what()), e.file() + ": " + e.key() + ": " + e.reason());
+  test::ExpectConfigError(LoadTrain, path, key, reason_part);
 }
 
 // ------------------------------------------------------------------------------------------

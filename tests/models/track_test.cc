@@ -26,27 +26,17 @@ std::string SourceDir() {
   return s != nullptr && *s != '\0' ? std::string(s) : std::string(".");
 }
 
-TrackSegmentParams Tangent(double length_m, double grade) {
-  return {TrackSegmentType::kTangent, length_m, grade, 0.0, 0.0};
-}
-TrackSegmentParams Spiral(double length_m, double grade) {
-  return {TrackSegmentType::kSpiral, length_m, grade, 0.0, 0.0};
-}
-TrackSegmentParams Curve(double length_m, double grade, double kappa, double e_m) {
-  return {TrackSegmentType::kCurve, length_m, grade, kappa, e_m};
-}
-
 // Every feature at once: a start offset, graded spirals, a reverse spiral (curvature and cant
 // change sign inside it) and a last spiral that runs out to the continuing tangent.
 TrackParams MixedParams() {
   TrackParams p;
   p.segments = {
-      Tangent(200.0, 0.01),
-      Spiral(80.0, 0.01),
-      Curve(250.0, -0.02, 1.0 / 300.0, -0.10),  // left: right rail high
-      Spiral(100.0, 0.0),
-      Curve(150.0, 0.005, -1.0 / 200.0, 0.12),  // right: left rail high
-      Spiral(60.0, 0.005),
+      TangentSegment(200.0, 0.01),
+      SpiralSegment(80.0, 0.01),
+      CurveSegment(250.0, -0.02, 1.0 / 300.0, -0.10),  // left: right rail high
+      SpiralSegment(100.0, 0.0),
+      CurveSegment(150.0, 0.005, -1.0 / 200.0, 0.12),  // right: left rail high
+      SpiralSegment(60.0, 0.005),
   };
   p.gauge_m = 1.5;
   p.s_begin_m = 1234.5;
@@ -88,7 +78,7 @@ TEST(TrackTest, FourQuarterCurvesCloseTheCircle) {
   const double r_m = 100.0;
   const double quarter_m = 0.5 * kPi * r_m;
   TrackParams p;
-  for (int q = 0; q < 4; ++q) p.segments.push_back(Curve(quarter_m, 0.0, 1.0 / r_m, 0.0));
+  for (int q = 0; q < 4; ++q) p.segments.push_back(CurveSegment(quarter_m, 0.0, 1.0 / r_m, 0.0));
   const Track track(p);
   EXPECT_NEAR(track.s_end_m(), 4.0 * quarter_m, 1e-12);
   for (int q = 0; q <= 4; ++q) {
@@ -112,7 +102,8 @@ TEST(TrackTest, GradedCircleClosesInPlanAndRisesBySinBeta) {
   const double grade = 0.02;
   const double beta = std::atan(grade);
   TrackParams p;
-  for (int q = 0; q < 4; ++q) p.segments.push_back(Curve(0.5 * kPi * r_m, grade, 1.0 / r_m, 0.0));
+  for (int q = 0; q < 4; ++q)
+    p.segments.push_back(CurveSegment(0.5 * kPi * r_m, grade, 1.0 / r_m, 0.0));
   p.origin_m = Eigen::Vector3d(1.0, 2.0, 3.0);
   const Track track(p);
   const Eigen::Vector3d end = track.Position(track.s_end_m());
@@ -459,30 +450,31 @@ TEST(TrackTest, RejectsBadParameters) {
   TrackParams p;
   ExpectRejected(p, "at least one segment");
 
-  p.segments = {Tangent(100.0, 0.0), Tangent(100.0, 0.0), Tangent(100.0, 0.0),
-                Curve(100.0, 0.0, 0.05, 0.0)};
+  p.segments = {TangentSegment(100.0, 0.0), TangentSegment(100.0, 0.0), TangentSegment(100.0, 0.0),
+                CurveSegment(100.0, 0.0, 0.05, 0.0)};
   ExpectRejected(p, "track segment 3 (curve): curvature 0.05 1/m is sharper than the 1/50 m limit");
-  p.segments[3] = Curve(100.0, 0.0, -0.021, 0.0);
+  p.segments[3] = CurveSegment(100.0, 0.0, -0.021, 0.0);
   ExpectRejected(p, "track segment 3 (curve): curvature -0.021 1/m");
-  p.segments[3] = Curve(100.0, 0.0, 0.02, -1.5);  // exactly 1/50 m is allowed, |e| = gauge not
+  p.segments[3] =
+      CurveSegment(100.0, 0.0, 0.02, -1.5);  // exactly 1/50 m is allowed, |e| = gauge not
   ExpectRejected(p, "track segment 3 (curve): superelevation -1.5 m");
-  p.segments[3] = Curve(100.0, 0.0, 0.01, 0.1);
+  p.segments[3] = CurveSegment(100.0, 0.0, 0.01, 0.1);
   EXPECT_EQ(ConstructError(p), "(no exception)");
 
-  p.segments[1] = Tangent(0.0, 0.0);
+  p.segments[1] = TangentSegment(0.0, 0.0);
   ExpectRejected(p, "track segment 1 (tangent): length 0 m");
-  p.segments[1] = Tangent(std::nan(""), 0.0);
+  p.segments[1] = TangentSegment(std::nan(""), 0.0);
   ExpectRejected(p, "track segment 1 (tangent): length");
-  p.segments[1] = Tangent(100.0, 0.11);
+  p.segments[1] = TangentSegment(100.0, 0.11);
   ExpectRejected(p, "track segment 1 (tangent): grade 11 % is steeper than the 10 % limit");
-  p.segments[1] = Curve(100.0, 0.0, 0.0, 0.0);
+  p.segments[1] = CurveSegment(100.0, 0.0, 0.0, 0.0);
   p.segments[1].type = TrackSegmentType::kTangent;
   p.segments[1].curvature_1pm = 0.001;
   ExpectRejected(p, "track segment 1 (tangent): a tangent has zero curvature");
-  p.segments[1] = Spiral(50.0, 0.0);
-  p.segments[2] = Spiral(50.0, 0.0);
+  p.segments[1] = SpiralSegment(50.0, 0.0);
+  p.segments[2] = SpiralSegment(50.0, 0.0);
   ExpectRejected(p, "track segment 2 (spiral): two spirals in a row");
-  p.segments[2] = Tangent(100.0, 0.0);
+  p.segments[2] = TangentSegment(100.0, 0.0);
   EXPECT_EQ(ConstructError(p), "(no exception)");
 
   p.gauge_m = 0.0;
@@ -495,7 +487,8 @@ TEST(TrackTest, RejectsBadParameters) {
 // A spiral first or last runs from / to the continuing tangent (zero curvature and cant).
 TEST(TrackTest, FirstAndLastSpiralsRunFromAndToZero) {
   TrackParams p;
-  p.segments = {Spiral(60.0, 0.0), Curve(100.0, 0.0, 0.01, -0.1), Spiral(60.0, 0.0)};
+  p.segments = {SpiralSegment(60.0, 0.0), CurveSegment(100.0, 0.0, 0.01, -0.1),
+                SpiralSegment(60.0, 0.0)};
   const Track track(p);
   EXPECT_EQ(track.At(0.0).curvature_1pm, 0.0);
   EXPECT_NEAR(track.At(30.0).curvature_1pm, 0.005, 1e-18);

@@ -30,19 +30,9 @@ constexpr double kG = kGravityMps2;
 
 double Sat(double u) { return u / std::sqrt(1.0 + u * u); }
 
-TrackSegmentParams Tangent(double length_m, double grade) {
-  return {TrackSegmentType::kTangent, length_m, grade, 0.0, 0.0};
-}
-TrackSegmentParams Spiral(double length_m, double grade) {
-  return {TrackSegmentType::kSpiral, length_m, grade, 0.0, 0.0};
-}
-TrackSegmentParams Curve(double length_m, double grade, double kappa, double e_m) {
-  return {TrackSegmentType::kCurve, length_m, grade, kappa, e_m};
-}
-
 TrackParams OneTangent(double length_m, double grade) {
   TrackParams p;
-  p.segments = {Tangent(length_m, grade)};
+  p.segments = {TangentSegment(length_m, grade)};
   return p;
 }
 
@@ -116,9 +106,9 @@ constexpr double kSpiralLen = 60.0;
 
 TrackParams CantedCurve() {
   TrackParams p;
-  p.segments = {Tangent(500.0, kGrade), Spiral(kSpiralLen, kGrade),
-                Curve(300.0, kGrade, kKappa, kSuper), Spiral(kSpiralLen, kGrade),
-                Tangent(500.0, kGrade)};
+  p.segments = {TangentSegment(500.0, kGrade), SpiralSegment(kSpiralLen, kGrade),
+                CurveSegment(300.0, kGrade, kKappa, kSuper), SpiralSegment(kSpiralLen, kGrade),
+                TangentSegment(500.0, kGrade)};
   p.gauge_m = kGauge;
   p.origin_m = Eigen::Vector3d(0.0, 0.0, 100.0);
   return p;

@@ -67,9 +67,7 @@ struct Rig {
 
   // Train motion on a level tangent (issue 4); attached by AttachTrain().
   void AttachTrain(double speed_mps) {
-    models::TrackParams level;
-    level.segments.push_back({models::TrackSegmentType::kTangent, 20000.0});
-    track = std::make_unique<models::Track>(level);
+    track = std::make_unique<models::Track>(models::LevelTangentTrack());
     const config::TrainConfig cfg = test::Freight100();
     dynamics = std::make_unique<models::TrainDynamics>(cfg.dynamics, track.get());
     dynamics->SetInitial(1000.0, speed_mps);
@@ -94,9 +92,8 @@ struct Rig {
 };
 
 // STAND_COMMAND frames every 20 ms from `from_ms` to `to_ms` (inclusive) after the loop start,
-// shifted by `offset_ns`, with a running alive counter; `handle_at_ms(t)` gives the wire handle
-// and service fraction. rx_time_ns is relative to the start (ReplaySource's convention).
-// Same, with `command_at_ms(t)` giving the whole command (the counter is set here).
+// shifted by `offset_ns`, with a running alive counter; `command_at_ms(t)` gives the command
+// (its counter is set here). rx_time_ns is relative to the start (ReplaySource's convention).
 template <typename F>
 std::vector<CanFrame> CommandFrames(std::int64_t from_ms, std::int64_t to_ms,
                                     std::int64_t offset_ns, F command_at_ms) {
@@ -114,24 +111,17 @@ std::vector<CanFrame> CommandFrames(std::int64_t from_ms, std::int64_t to_ms,
   return v;
 }
 
+// The same with `handle_at_ms(t)` giving only the wire handle and service fraction.
 template <typename F>
 std::vector<CanFrame> Frames(std::int64_t from_ms, std::int64_t to_ms, std::int64_t offset_ns,
                              F handle_at_ms) {
-  std::vector<CanFrame> v;
-  std::uint8_t counter = 0;
-  for (std::int64_t t_ms = from_ms; t_ms <= to_ms; t_ms += 20) {
-    const Handle h = handle_at_ms(static_cast<double>(t_ms));
+  return CommandFrames(from_ms, to_ms, offset_ns, [&](double t_ms) {
+    const Handle h = handle_at_ms(t_ms);
     can::StandCommand c;
     c.handle = h.first;
     c.service_fraction = h.second;
-    c.counter = counter;
-    counter = static_cast<std::uint8_t>((counter + 1) & 0x0F);
-    CanFrame f;
-    can::EncodeCommand(c, can::kDefaultCommandId, &f);
-    f.rx_time_ns = t_ms * kMs + offset_ns;
-    v.push_back(f);
-  }
-  return v;
+    return c;
+  });
 }
 
 // (a) 10 000 ticks of freight-100 with valid frames every 20 ms, every ring published and
