@@ -65,7 +65,16 @@ void WriteRow(const AirBrakeSystem& s, const models::TrainDynamics* dyn, double 
 }  // namespace
 
 models::TrackParams TrackForScenario(const config::Scenario& scenario) {
-  if (!scenario.track_file.empty()) return config::LoadTrack(scenario.track_file);
+  if (!scenario.track_file.empty()) {
+    try {
+      return config::LoadTrack(scenario.track_file);
+    } catch (const config::ConfigError& e) {
+      // A track that cannot be read at all is the scenario's `track` key's fault: say so.
+      if (e.key() != "(file)" || scenario.file.empty()) throw;
+      throw config::ConfigError(scenario.file, "track",
+                                "'" + scenario.track_file + "': " + e.reason());
+    }
+  }
   return models::LevelTangentTrack();
 }
 

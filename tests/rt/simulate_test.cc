@@ -161,6 +161,25 @@ TEST(SimulateTest, EveryNotAMultipleOfTheStepExits2) {
   EXPECT_FALSE(fs::exists(csv.string() + ".partial"));
 }
 
+// A scenario whose track file is missing: exit 2, the message names the scenario's `track`
+// key and the track path, and no CSV is written.
+TEST(SimulateTest, MissingTrackFileNamesTheScenarioKey) {
+  const fs::path dir = ScratchDir();
+  const fs::path scenario = dir / "s.yaml";
+  {
+    std::ofstream f(scenario);
+    f << "name: s\nduration: 5 s\ntrack: no-such-track.yaml\nevents: []\n";
+  }
+  const fs::path csv = dir / "e.csv";
+  const Result r = RunBrakeHil("simulate --train " + Quote(kTrain) + " --scenario " +
+                                   Quote(scenario.string()) + " --out " + Quote(csv.string()),
+                               dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(scenario.string() + ": track: '"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no-such-track.yaml': cannot read file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(csv));
+}
+
 TEST(SimulateTest, UnknownFlagExits2) {
   const fs::path dir = ScratchDir();
   const fs::path csv = dir / "d.csv";
