@@ -131,6 +131,13 @@ class TrainDynamics {
   /// extension (the middle of its slack), all at `speed_mps`, brakes and power off.
   void SetInitial(double head_s_m, double speed_mps) noexcept;
 
+  /// Places vehicle i at `s_m` with velocity `v_mps` (tests, restoring a saved state); the
+  /// work accounts are kept.
+  void SetMotion(int i, double s_m, double v_mps) noexcept {
+    x_[i] = s_m;
+    x_[nv_ + i] = v_mps;
+  }
+
   /// Brake-cylinder gauge pressure (Pa) of each vehicle at the END of the next step (fill
   /// before Step(); the start values are the previous step's end values).
   double* next_bc_gauge_pa() noexcept { return bc_end_.data(); }

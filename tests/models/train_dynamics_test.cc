@@ -511,5 +511,112 @@ TEST(TrainDynamicsTest, CouplerSlackTensionBuffElasticEnergyAndHysteresisLoop) {
   EXPECT_EQ(buff_checks, 50) << "the car never ran in";
 }
 
+// ---------------------------------------------------------------------------------------------
+// Locomotive power curves, by hand from freight-100's numbers (2000 kW and 409 kN at the rail,
+// notch fractions 3.5 ... 100 %; dynamic brake 245 kN, 2000 kW, full force from 10 mph).
+
+TEST(TrainDynamicsTest, TractiveEffortAndDynamicBrakeFollowTheirNotchCurves) {
+  const VehicleParams loco = Freight100().loco_vehicle;
+  ASSERT_TRUE(loco.powered);
+  const Track track(LevelTangentTrack());
+  TrainDynamics dyn(Single(loco), &track);
+  const TractionParams& t = loco.traction;
+  const double corner = t.max_power_w / t.max_tractive_effort_n;  // 4.89 m/s: TE_max below
+  struct Case {
+    int throttle, dynbrake;
+    double v_mps, expected_n;
+  };
+  const double v_full = t.db_full_force_speed_mps;  // 4.4704 m/s
+  const Case cases[] = {
+      {8, 0, 2.0, t.max_tractive_effort_n},  // adhesion limit
+      {8, 0, 10.0, t.max_power_w / 10.0},    // constant power: 200 kN
+      {4, 0, 10.0, t.notch_fraction[4] * t.max_power_w / 10.0},
+      {4, 0, -1.0, t.notch_fraction[4] * t.max_tractive_effort_n},  // rolling back: still forward
+      {0, 8, 2.0, -t.db_max_force_n * 2.0 / v_full},  // below full-force speed: linear
+      {0, 8, 6.0, -t.db_max_force_n},                 // full force (6 * 245 kN < 2 MW)
+      {0, 8, 15.0, -t.db_max_power_w / 15.0},         // grid power limit: 133 kN
+      {0, 4, 15.0, -0.5 * t.db_max_power_w / 15.0},   // notch 4 of 8
+      {0, 8, -3.0, t.db_max_force_n * 3.0 / v_full},  // against the motion when rolling back
+      {0, 0, 10.0, 0.0},
+  };
+  ASSERT_LT(corner, 10.0);
+  for (const Case& c : cases) {
+    dyn.SetInitial(0.0, c.v_mps);
+    dyn.set_power(c.throttle, c.dynbrake);
+    EXPECT_NEAR(dyn.PowerForceN(), c.expected_n, 1e-9 * t.max_tractive_effort_n)
+        << "throttle " << c.throttle << " dynamic brake " << c.dynbrake << " v " << c.v_mps;
+  }
+  // The controller interlock: both asked for, the dynamic brake wins; notches clamp to 0..8.
+  dyn.SetInitial(0.0, 10.0);
+  dyn.set_power(5, 3);
+  EXPECT_EQ(dyn.throttle_notch(), 0);
+  EXPECT_EQ(dyn.dynamic_brake_notch(), 3);
+  dyn.set_power(12, -1);
+  EXPECT_EQ(dyn.throttle_notch(), 8);
+  EXPECT_EQ(dyn.dynamic_brake_notch(), 0);
+  EXPECT_EQ(AllowedThrottle(8, true), 0);
+  EXPECT_EQ(AllowedThrottle(8, false), 8);
+}
+
+// End-of-car cushioning: a hydraulic c x'|x'| inside the gear travel. A locomotive and one car
+// at 1 m/s; the locomotive brakes hard (72 psi: ~1.2 m/s^2) and the car runs in on it through
+// the slack. With and without cushioning the coupling dissipates (energy().coupler_j) and the
+// energy balance closes with the cushion's work in coupler_j: to 1e-6 of the initial kinetic energy
+// (the air-brake-coupled runs close to 1e-10..1e-7; this contact is short and stiff).
+TEST(TrainDynamicsTest, EndOfCarCushioningAddsItsForceLawAndTheBalanceStillCloses) {
+  const Track track(LevelTangentTrack());
+  for (int cushioned = 0; cushioned < 2; ++cushioned) {
+    TrainDynamicsParams p = ShortTrain(1);
+    // 2e6 N/(m/s)^2: 2 MN at 1 m/s of closing speed, the order of an EOC unit's rating.
+    p.couplers[0].cushion_n_s2_per_m2 = cushioned ? 2e6 : 0.0;
+    TrainDynamics dyn(p, &track);
+    dyn.SetInitial(100.0, 1.0);
+    const double ke0 = dyn.KineticEnergyJ();
+    const double pe0 = dyn.PotentialEnergyJ();
+    for (int k = 0; k < 5000; ++k) {
+      dyn.next_bc_gauge_pa()[0] = 72.0 * 6894.757293168361;
+      dyn.next_bc_gauge_pa()[1] = 0.0;
+      ASSERT_EQ(dyn.Step(), StepStatus::kOk);
+    }
+    const EnergyAccount w = dyn.energy();
+    const double end = dyn.KineticEnergyJ() + (dyn.PotentialEnergyJ() - pe0) +
+                       dyn.CouplerElasticEnergyJ() + w.shoe_j + w.resistance_j + w.curving_j +
+                       w.coupler_j + w.dynamic_brake_j - w.traction_j;
+    const double residual = ke0 - end;
+    std::printf(
+        "[measured] cushioned %d: coupler work %.2f J of KE0 %.1f J, balance residual "
+        "%.2e of KE0\n",
+        cushioned, w.coupler_j, ke0, residual / ke0);
+    EXPECT_LT(std::abs(residual), 1e-6 * ke0);
+    EXPECT_GT(w.coupler_j, 0.0);
+  }
+  // The force law itself: at the same state (inside the gear travel, closing at u) the cushion
+  // adds exactly c u |u|; once the gear is solid it adds nothing (the cushion is inside the
+  // gear's travel).
+  TrainDynamicsParams plain = ShortTrain(1), cushion = ShortTrain(1);
+  const double c = 2e6;
+  cushion.couplers[0].cushion_n_s2_per_m2 = c;
+  plain.couplers[0].cushion_n_s2_per_m2 = 0.0;
+  TrainDynamics a(plain, &track), b(cushion, &track);
+  const CouplerParams& cp = plain.couplers[0];
+  const double pitch = 0.5 * (plain.vehicles[0].length_m + plain.vehicles[1].length_m);
+  struct State {
+    double ext_m, rate_mps;
+    bool inside;
+  };
+  const State states[] = {{-(0.5 * cp.slack_m + 0.5 * cp.gear_travel_m), -0.3, true},
+                          {0.5 * cp.slack_m + 0.2 * cp.gear_travel_m, 0.7, true},
+                          {-(0.5 * cp.slack_m + 1.2 * cp.gear_travel_m), -0.3, false}};
+  for (const State& st : states) {
+    for (TrainDynamics* d : {&a, &b}) {
+      d->SetMotion(0, 100.0, 1.0 + st.rate_mps);
+      d->SetMotion(1, 100.0 - pitch - st.ext_m, 1.0);
+    }
+    const double expected = st.inside ? c * st.rate_mps * std::abs(st.rate_mps) : 0.0;
+    EXPECT_NEAR(b.CouplerForceN(0) - a.CouplerForceN(0), expected, 1e-9 * 2.2e6)
+        << "extension " << st.ext_m << " rate " << st.rate_mps;
+  }
+}
+
 }  // namespace
 }  // namespace brake_hil::models
