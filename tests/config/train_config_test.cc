@@ -396,6 +396,45 @@ TEST(LoadTrainErrors, DuplicateKey) {
               "duplicate key");
 }
 
+// Train dynamics sections (issue 4): values as loaded, and the loader's refusals.
+TEST(LoadTrain, DynamicsSectionsBecomeModelParameters) {
+  const TrainConfig cfg = LoadTrain(Train("freight-100.yaml"));
+  // 286,000 lb = 129,727.4 kg; 368,000 lb = 166,922.0 kg (0.45359237 kg/lb).
+  EXPECT_NEAR(cfg.car_vehicle.mass_kg, 129727.4, 0.1);
+  EXPECT_NEAR(cfg.loco_vehicle.mass_kg, 166922.0, 0.1);
+  EXPECT_DOUBLE_EQ(cfg.car_vehicle.length_m, 60 * 0.3048);
+  // The car's cylinder is its CCU's: 10 in piston, spring 300 + 30 * 9 = 570 lbf.
+  EXPECT_NEAR(cfg.car_vehicle.brake.piston_area_m2, 0.25 * 3.14159265358979 * 0.254 * 0.254, 1e-12);
+  EXPECT_NEAR(cfg.car_vehicle.brake.spring_force_n, 570 * 4.4482216152605, 1e-6);
+  // AREMA 0.8 lbf/ton/deg -> 0.8 / 2000 * 30.48 m * 180 / pi = 0.0004 * 1746.375 m = 0.698550 m.
+  EXPECT_NEAR(cfg.car_vehicle.curving_coefficient_m, 0.698550, 1e-6);
+  // Coupler cubic from force_at_travel: k3 = (2.2 MN - 2e6 N/m * 0.1651 m) / 0.1651^3.
+  EXPECT_NEAR(cfg.coupler.k3_n_per_m3, (2.2e6 - 2e6 * 0.1651) / (0.1651 * 0.1651 * 0.1651), 1.0);
+  EXPECT_DOUBLE_EQ(cfg.loco_vehicle.traction.notch_fraction[8], 1.0);
+  EXPECT_DOUBLE_EQ(cfg.loco_vehicle.traction.notch_fraction[1], 0.035);
+  ASSERT_EQ(cfg.dynamics.vehicles.size(), 101u);
+  ASSERT_EQ(cfg.dynamics.couplers.size(), 100u);
+  EXPECT_TRUE(cfg.dynamics.vehicles[0].powered);
+  EXPECT_FALSE(cfg.dynamics.vehicles[1].powered);
+}
+
+TEST(LoadTrainErrors, DynamicsKeys) {
+  ExpectError(Variant("    notch_power: [3.5 %, 10 %, 20 %, 32 %, 45 %, 60 %, 78 %, 100 %]\n",
+                      "    notch_power: [3.5 %, 10 %, 20 %]\n"),
+              "locomotive.traction.notch_power", "list of 8 percentages");
+  ExpectError(Variant("    notch_power: [3.5 %, 10 %, 20 %, 32 %, 45 %, 60 %, 78 %, 100 %]\n",
+                      "    notch_power: [3.5 %, 10 %, 20 %, 32 %, 30 %, 60 %, 78 %, 100 %]\n"),
+              "locomotive.traction.notch_power[4]", "must rise with the notch");
+  ExpectError(Variant("  force_at_travel: 2200 kN\n", "  force_at_travel: 100 kN\n"),
+              "couplers.force_at_travel", "never softens");
+  ExpectError(Variant("  unloading_ratio: 0.3\n", "  unloading_ratio: 1.5\n"),
+              "couplers.unloading_ratio", "must be in (0, 1]");
+  ExpectError(Variant("  mass: 286000 lb\n", "  mass: 286000 lbs\n"), "cars.mass",
+              "unknown unit 'lbs'");
+  ExpectError(Variant("    shoe: composition\n  ccu:\n", "    shoe: cast iron\n  ccu:\n"),
+              "cars.brake.shoe", "unknown shoe 'cast iron' (use composition, cast_iron");
+}
+
 TEST(LoadTrainErrors, MissingKey) {
   ExpectError(Variant("  er_volume: 1300 in3\n", ""), "brake_valve.er_volume",
               "missing required key");
