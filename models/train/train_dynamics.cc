@@ -81,6 +81,8 @@ TrainDynamics::TrainDynamics(const TrainDynamicsParams& params, const Track* tra
   cf_.assign(std::max(nv_ - 1, 0), 0.0);
   cd_.assign(std::max(nv_ - 1, 0), 0.0);
   hint_.assign(nv_, 0);
+  inv_mass_.resize(nv_);
+  for (int i = 0; i < nv_; ++i) inv_mass_[i] = 1.0 / params_.vehicles[i].mass_kg;
   held_.assign(nv_, std::array<double, 5>{});
   SetInitial(0.0, 0.0);
 }
@@ -256,15 +258,18 @@ void TrainDynamics::Derivatives(const std::vector<double>& x, double bc_blend,
     double f_shoe = 0.0;
     if (piston > 0.0) {
       const double normal = b.cylinders * piston * b.rigging_ratio * b.efficiency;
-      const double mu =
-          b.shoe.mu_inf + (b.shoe.mu_0 - b.shoe.mu_inf) / (1.0 + av / b.shoe.v_ref_mps);
+      // mu_inf + (mu_0 - mu_inf) / (1 + |v| / v_ref), written with one division.
+      const double mu = b.shoe.mu_inf +
+                        (b.shoe.mu_0 - b.shoe.mu_inf) * b.shoe.v_ref_mps / (b.shoe.v_ref_mps + av);
       const double cap = mu * normal;
       f_shoe = std::clamp(-(f + g.mass_kg * vi / tau), -cap, cap);
     }
     f += f_shoe;
     p_shoe -= f_shoe * vi;
     xdot[i] = vi;
-    xdot[nv_ + i] = f / g.mass_kg;
+    // On tangents M = m exactly (w = 0): use the precomputed 1/m (a division per vehicle and
+    // stage is a large part of the step's cost).
+    xdot[nv_ + i] = g.mass_kg == vp.mass_kg ? f * inv_mass_[i] : f / g.mass_kg;
   }
   double* w = xdot.data() + 2 * nv_;
   w[kShoe] = p_shoe;

@@ -198,6 +198,7 @@ class TrainDynamics {
   std::vector<double> half_len_sum_;  // (L_j + L_{j+1}) / 2 per coupling
   std::vector<double> bc_begin_, bc_end_;
   std::vector<double> x_, x1_, k_, a_;  // x = [s (nv), v (nv), work (kNumWork)]
+  std::vector<double> inv_mass_;        // 1 / m per vehicle
   std::vector<double> cf_, cd_;         // per coupling: force and its dissipative part (scratch)
   mutable std::vector<int> hint_;
   std::vector<std::array<double, 5>> held_;
