@@ -36,7 +36,6 @@ std::string Write(const std::string& text) {
   return p.string();
 }
 
-
 void ExpectError(const std::string& path, const std::string& key, const std::string& reason_part) {
   test::ExpectConfigError(LoadCanMap, path, key, reason_part);
 }

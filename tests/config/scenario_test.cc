@@ -37,7 +37,6 @@ std::string Write(const std::string& text) {
   return p.string();
 }
 
-
 void ExpectError(const std::string& path, const std::string& key, const std::string& reason_part) {
   test::ExpectConfigError(LoadScenario, path, key, reason_part);
 }

@@ -22,7 +22,6 @@ std::string SourceDir() {
 std::string Shipped(const std::string& name) { return SourceDir() + "/config/tracks/" + name; }
 std::string Bad(const std::string& name) { return SourceDir() + "/tests/config/bad/" + name; }
 
-
 void ExpectError(const std::string& path, const std::string& key, const std::string& reason_part) {
   test::ExpectConfigError(LoadTrack, path, key, reason_part);
 }
