@@ -69,26 +69,35 @@ void PrintSummary(const brake_hil::rt::SimulateSummary& s, const std::string& ou
       std::printf("; stopped %.1f s and %.0f m (%.0f ft) after the first application",
                   s.stop_time_s, s.stop_distance_m, s.stop_distance_m / 0.3048);
     std::printf("\n");
-    std::printf(
-        "couplers: peak draft %.0f kN (coupler %d at t = %.2f s), peak buff (run-in) %.0f "
-        "kN (coupler %d at t = %.2f s)\n",
-        s.max_coupler_tension_kn, s.max_tension_coupler, s.max_tension_t_s,
-        s.max_coupler_compression_kn, s.max_compression_coupler, s.max_compression_t_s);
+    if (s.max_tension_coupler >= 0 || s.max_compression_coupler >= 0) {
+      std::printf("couplers: peak draft %.0f kN", s.max_coupler_tension_kn);
+      if (s.max_tension_coupler >= 0)
+        std::printf(" (coupler %d at t = %.2f s)", s.max_tension_coupler, s.max_tension_t_s);
+      std::printf(", peak buff (run-in) %.0f kN", s.max_coupler_compression_kn);
+      if (s.max_compression_coupler >= 0)
+        std::printf(" (coupler %d at t = %.2f s)", s.max_compression_coupler,
+                    s.max_compression_t_s);
+      std::printf("\n");
+    } else {
+      std::printf("couplers: no force (the train stood still with its slack undisturbed)\n");
+    }
     const auto& w = s.energy;
-    std::printf(
-        "energy, MJ: kinetic %.3f -> %.3f, potential change %+.3f, traction %.3f; "
-        "dissipated: shoes %.3f, running %.3f, curving %.3f, draft gears %.3f, dynamic "
-        "brake %.3f; couplers hold %.4f; balance residual %.2e of the initial kinetic\n",
-        s.kinetic_start_j * 1e-6, s.kinetic_end_j * 1e-6, s.potential_change_j * 1e-6,
-        w.traction_j * 1e-6, w.shoe_j * 1e-6, w.resistance_j * 1e-6, w.curving_j * 1e-6,
-        w.coupler_j * 1e-6, w.dynamic_brake_j * 1e-6, s.coupler_elastic_end_j * 1e-6,
-        s.energy_residual_rel);
+    if (s.kinetic_start_j > 0.0 || w.traction_j > 0.0) {
+      std::printf(
+          "energy, MJ: kinetic %.3f -> %.3f, potential change %+.3f, traction %.3f; "
+          "dissipated: shoes %.3f, running %.3f, curving %.3f, draft gears %.3f, dynamic "
+          "brake %.3f; couplers hold %.4f; balance residual %.2e of the initial kinetic\n",
+          s.kinetic_start_j * 1e-6, s.kinetic_end_j * 1e-6, s.potential_change_j * 1e-6,
+          w.traction_j * 1e-6, w.shoe_j * 1e-6, w.resistance_j * 1e-6, w.curving_j * 1e-6,
+          w.coupler_j * 1e-6, w.dynamic_brake_j * 1e-6, s.coupler_elastic_end_j * 1e-6,
+          s.energy_residual_rel);
+    }
   }
   if (!out.empty()) std::printf("wrote %s\n", out.c_str());
 }
 
 int Simulate(const std::string& train_path, const std::string& scenario_path,
-             const std::string& out_path, double every_s) {
+             const std::string& out_path, double every_s, bool with_train) {
   namespace cfg = brake_hil::config;
   using brake_hil::models::AirBrakeSystem;
   // Configuration first: nothing is simulated or written unless all of it is valid.
@@ -120,7 +129,7 @@ int Simulate(const std::string& train_path, const std::string& scenario_path,
   brake_hil::rt::SimulateModels models;
   models.air = system.get();
   models.loco = &loco;
-  models.dynamics = dynamics.get();
+  models.dynamics = with_train ? dynamics.get() : nullptr;
   const auto summary = brake_hil::rt::RunScenario(models, scenario, options, csv);
   if (file.is_open()) {
     file.close();
@@ -163,6 +172,9 @@ int main(int argc, char** argv) {
   sim->add_option("--out", out, "CSV output ('-' for stdout, '' for none)")->capture_default_str();
   sim->add_option("--every", every, "CSV row period, s (a multiple of the model step)")
       ->capture_default_str();
+  bool no_train = false;
+  sim->add_flag("--no-train", no_train,
+                "air brake only: no train motion (no motion columns; about 2.5x faster)");
 
   brake_hil::rt::RunOptions run_opt;
   run_opt.train_path = DefaultConfig("trains/freight-100.yaml");
@@ -229,7 +241,7 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
   try {
-    if (sim->parsed()) return Simulate(train, scenario, out, every);
+    if (sim->parsed()) return Simulate(train, scenario, out, every, !no_train);
     if (run->parsed()) return brake_hil::rt::RunHil(run_opt);
   } catch (const brake_hil::config::ConfigError& e) {
     std::fprintf(stderr, "brake-hil: error: %s\n", e.what());

@@ -161,6 +161,32 @@ TEST(SimulateTest, EveryNotAMultipleOfTheStepExits2) {
   EXPECT_FALSE(fs::exists(csv.string() + ".partial"));
 }
 
+// --no-train: the air brake alone, the columns of issue 2 only, the same pressures.
+TEST(SimulateTest, NoTrainWritesOnlyTheAirBrakeColumns) {
+  const fs::path dir = ScratchDir();
+  const fs::path with = dir / "with.csv", without = dir / "without.csv";
+  const std::string common = "simulate --train " + Quote(kTrain) + " --scenario " +
+                             Quote(kScenario) + " --every 10 --out ";
+  ASSERT_EQ(RunBrakeHil(common + Quote(with.string()), dir).exit_code, 0);
+  const Result r = RunBrakeHil(common + Quote(without.string()) + " --no-train", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(r.out.find("train:"), std::string::npos) << r.out;
+  std::istringstream a(ReadText(with)), b(ReadText(without));
+  std::string la, lb;
+  ASSERT_TRUE(std::getline(a, la) && std::getline(b, lb));
+  EXPECT_EQ(lb,
+            "t_s,handle,er_kpag,bp_head_kpag,flow_kg_s,bp_car1_kpag,ar_car1_kpag,"
+            "er_car1_kpag,bc_car1_kpag");
+  // Every row: the air-brake columns are the same text with and without the train (the train
+  // does not act on the air, paper section on train dynamics).
+  int rows = 0;
+  while (std::getline(a, la) && std::getline(b, lb)) {
+    EXPECT_EQ(la.substr(0, lb.size()), lb);
+    ++rows;
+  }
+  EXPECT_EQ(rows, 26);
+}
+
 // A scenario whose track file is missing: exit 2, the message names the scenario's `track`
 // key and the track path, and no CSV is written.
 TEST(SimulateTest, MissingTrackFileNamesTheScenarioKey) {
