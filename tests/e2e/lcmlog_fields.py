@@ -196,6 +196,14 @@ def PenaltyTiming(valve, last_cmd, late_max_s, period_s=1e-3):
     f1, f0 = (p1["utime"] - f_a) * 1e-6, (u0 - f_a) * 1e-6  # after the frame's arrival
     d1, d0 = (p1["utime"] - u_a) * 1e-6, (u0 - u_a) * 1e-6  # after the accepting tick
     exact = p1["step"] == s0 + 1
+    # The two clocks: frame_utime is the kernel's CLOCK_REALTIME receive stamp, utime the
+    # loop's wall clock (CLOCK_MONOTONIC plus the offset taken at start). On one clock the
+    # accepting tick cannot be stamped more than a tick before the frame it accepted arrived;
+    # when it is, the clocks have drifted apart (seen in User-Mode Linux after host stalls:
+    # 16 ms), and comparing across them is meaningless. Then the safety side is checked on the
+    # loop's own clock, from the accepting tick's stamp.
+    skew_s = (f_a - u_a) * 1e-6 - period_s
+    s1, s_0 = (d1, d0) if skew_s > 0.0 else (f1, f0)  # safety-side times, one clock
     text = ("last accepted command at step %d; penalty first seen at step %d (%d steps later), "
             "%.1f ms after the last valid frame's arrival (bound >= %.1f), %.1f ms after the "
             "accepting tick's stamp (bound <= %.1f = 500 ms + 1 tick + late_max %.1f ms); last "
@@ -204,21 +212,26 @@ def PenaltyTiming(valve, last_cmd, late_max_s, period_s=1e-3):
                late_max_s * 1e3, s0, f0 * 1e3, d0 * 1e3,
                "consecutive ticks: exact" if exact else "%d valve messages lost in between"
                % (p1["step"] - s0 - 1)))
+    if skew_s > 0.0:
+        text += ("; the accepting tick's stamp is %.1f ms before the frame's kernel stamp: "
+                 "CLOCK_REALTIME and the loop's clock drifted apart, so the safety bound is "
+                 "checked on the loop's clock (%.1f ms after the accepting tick)"
+                 % ((f_a - u_a) * 1e-3, d1 * 1e3))
     if exact:
-        if f1 < lo:
+        if s1 < lo:
             return False, text + ": EARLY", p1
         if d1 > hi:
             return False, text + ": LATE", p1
         return True, text, p1
     # The trip happened in a tick after `prev` and at or before `p1`.
-    if f1 < lo:
+    if s1 < lo:
         return False, text + ": EARLY", p1
     if d0 > hi:
         return False, text + ": LATE", p1
     # Messages lost around the trip: the trip lies in the bracket. Neither provably early nor
     # provably late is all a bracket can show; the exact case (above, in runs without such
     # losses) and the fake-clock unit tests (tests/rt/loop) pin it to the tick.
-    if f0 < lo or d1 > hi:
+    if s_0 < lo or d1 > hi:
         return True, text + ": bracket consistent with the bounds (not provably early or late)", p1
     return True, text, p1
 
