@@ -91,6 +91,28 @@ const ActiveTrain& GetActiveTrain(int cars, int epc) {
   return a;
 }
 
+// The timed loop of the stepping benchmarks: `step()` once per iteration (returns false on a
+// non-finite state), `reset()` untimed every kStepsPerWindow steps so every size is timed in
+// the same active window (copy assignments between equal-sized objects: no allocation).
+// Returns false if any step failed.
+template <typename Reset, typename Step>
+bool TimeInWindows(benchmark::State& state, Reset reset, Step step) {
+  bool ok = true;
+  std::int64_t in_window = 0;
+  for (auto _ : state) {
+    if (in_window == kStepsPerWindow) {
+      state.PauseTiming();
+      reset();
+      in_window = 0;
+      state.ResumeTiming();
+    }
+    ok = step() && ok;
+    ++in_window;
+    benchmark::ClobberMemory();
+  }
+  return ok;
+}
+
 void BM_CoupledStep(benchmark::State& state) {
   const int cars = static_cast<int>(state.range(0));
   const int epc = static_cast<int>(state.range(1));
@@ -101,22 +123,9 @@ void BM_CoupledStep(benchmark::State& state) {
   }
   auto system = std::make_unique<models::AirBrakeSystem>(*active.system);
 
-  bool ok = true;
-  std::int64_t in_window = 0;
-  for (auto _ : state) {
-    if (in_window == kStepsPerWindow) {
-      // Copy assignment between equal-sized objects: no allocation; untimed anyway.
-      state.PauseTiming();
-      *system = *active.system;
-      in_window = 0;
-      state.ResumeTiming();
-    }
-    const models::StepStatus status = system->Step();
-    ++in_window;
-    ok = ok && status == models::StepStatus::kOk;
-    benchmark::DoNotOptimize(status);
-    benchmark::ClobberMemory();
-  }
+  const bool ok = TimeInWindows(
+      state, [&] { *system = *active.system; },
+      [&] { return system->Step() == models::StepStatus::kOk; });
   if (!ok) {
     state.SkipWithError("non-finite state while timing");
     return;
@@ -213,27 +222,23 @@ void BM_FullStep(benchmark::State& state) {
   auto dynamics = std::make_unique<models::TrainDynamics>(*motion.dynamics);
   models::LocoBrakeState loco_state = motion.loco_state;
   const double atm = system->valve().params().atmosphere_pa;
-  bool ok = true;
-  std::int64_t in_window = 0;
-  for (auto _ : state) {
-    if (in_window == kStepsPerWindow) {
-      state.PauseTiming();
-      *system = *active.system;
-      *dynamics = *motion.dynamics;
-      loco_state = motion.loco_state;
-      in_window = 0;
-      state.ResumeTiming();
-    }
-    // The real-time tick's order (rt/loop/hil_loop.cc).
-    ok = ok && system->Step() == models::StepStatus::kOk;
-    models::LocoBrakeInput u;
-    u.bp_gauge_pa = system->bp_head_pa() - atm;
-    motion.loco->Step(u, &loco_state);
-    models::FillCylinderPressures(*system, loco_state.bc_pa, dynamics.get());
-    ok = ok && dynamics->Step() == models::StepStatus::kOk;
-    ++in_window;
-    benchmark::ClobberMemory();
-  }
+  const bool ok = TimeInWindows(
+      state,
+      [&] {
+        *system = *active.system;
+        *dynamics = *motion.dynamics;
+        loco_state = motion.loco_state;
+      },
+      [&] {
+        // The real-time tick's order (rt/loop/hil_loop.cc).
+        bool step_ok = system->Step() == models::StepStatus::kOk;
+        models::LocoBrakeInput u;
+        u.bp_gauge_pa = system->bp_head_pa() - atm;
+        motion.loco->Step(u, &loco_state);
+        models::FillCylinderPressures(*system, loco_state.bc_pa, dynamics.get());
+        step_ok = dynamics->Step() == models::StepStatus::kOk && step_ok;
+        return step_ok;
+      });
   if (!ok) {
     state.SkipWithError("non-finite state while timing");
     return;
@@ -263,19 +268,9 @@ void BM_TrainDynamicsStep(benchmark::State& state) {
     return;
   }
   auto dynamics = std::make_unique<models::TrainDynamics>(*motion.dynamics);
-  bool ok = true;
-  std::int64_t in_window = 0;
-  for (auto _ : state) {
-    if (in_window == kStepsPerWindow) {
-      state.PauseTiming();
-      *dynamics = *motion.dynamics;
-      in_window = 0;
-      state.ResumeTiming();
-    }
-    ok = ok && dynamics->Step() == models::StepStatus::kOk;
-    ++in_window;
-    benchmark::ClobberMemory();
-  }
+  const bool ok = TimeInWindows(
+      state, [&] { *dynamics = *motion.dynamics; },
+      [&] { return dynamics->Step() == models::StepStatus::kOk; });
   if (!ok) state.SkipWithError("non-finite state while timing");
   state.SetItemsProcessed(state.iterations());
 }
