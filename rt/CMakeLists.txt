@@ -23,4 +23,3 @@ target_link_libraries(rt_run PUBLIC rt_loop rt_sim drivers_can drivers_lcm confi
 
 add_executable(brake-hil main.cc)
 target_link_libraries(brake-hil PRIVATE rt_run rt_sim CLI11::CLI11)
-target_compile_definitions(brake-hil PRIVATE BRAKE_HIL_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -10,6 +10,7 @@
 #include <memory>
 #include <string>
 
+#include "config/loader/config_dir.h"
 #include "config/loader/scenario.h"
 #include "config/loader/train_config.h"
 #include "models/air_brake/air_brake_system.h"
@@ -20,21 +21,15 @@
 #include "rt/run/run.h"
 #include "rt/sim/simulate.h"
 
-#ifndef BRAKE_HIL_CONFIG_DIR
-#define BRAKE_HIL_CONFIG_DIR "config"
-#endif
-
 namespace {
 
 constexpr int kExitOk = 0;
 constexpr int kExitModelFailure = 1;
 constexpr int kExitBadInput = 2;
 
-// A default path: relative to the working directory if it exists there, else in the source
-// tree this binary was built from.
+// A default path: ./config, $BRAKE_HIL_CONFIG_DIR, the installed copy, then the source tree.
 std::string DefaultConfig(const std::string& rel) {
-  if (std::filesystem::exists("config/" + rel)) return "config/" + rel;
-  return std::string(BRAKE_HIL_CONFIG_DIR) + "/" + rel;
+  return brake_hil::config::DefaultConfigPath(rel);
 }
 
 void PrintSummary(const brake_hil::rt::SimulateSummary& s, const std::string& out) {

@@ -3,4 +3,3 @@
 find_package(CLI11 REQUIRED)
 add_executable(candecode candecode.cc)
 target_link_libraries(candecode PRIVATE config drivers_can CLI11::CLI11)
-target_compile_definitions(candecode PRIVATE BRAKE_HIL_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")

@@ -28,13 +28,10 @@
 #include <iostream>
 #include <string>
 
+#include "config/loader/config_dir.h"
 #include "config/loader/dbc.h"
 #include "drivers/can/brake_stand_codec.h"
 #include "drivers/can/replay_source.h"
-
-#ifndef BRAKE_HIL_CONFIG_DIR
-#define BRAKE_HIL_CONFIG_DIR "config"
-#endif
 
 namespace {
 
@@ -47,11 +44,7 @@ constexpr int kExitOk = 0;
 constexpr int kExitBadFrames = 1;
 constexpr int kExitBadInput = 2;
 
-std::string DefaultDbc() {
-  const std::string rel = "config/can/brake-stand.dbc";
-  if (std::filesystem::exists(rel)) return rel;
-  return std::string(BRAKE_HIL_CONFIG_DIR) + "/can/brake-stand.dbc";
-}
+std::string DefaultDbc() { return brake_hil::config::DefaultConfigPath("can/brake-stand.dbc"); }
 
 // Fewest decimals (0..9) that show x exactly, e.g. 0.1 -> 1, 0.5 -> 1, 2 -> 0.
 int Decimals(double x) {
