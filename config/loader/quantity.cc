@@ -307,6 +307,25 @@ YAML::Node LoadYamlFile(const std::string& path) {
   }
 }
 
+namespace {
+thread_local KeyRecorder* active_recorder = nullptr;
+}  // namespace
+
+KeyRecorder::KeyRecorder() : previous_(active_recorder) { active_recorder = this; }
+KeyRecorder::~KeyRecorder() { active_recorder = previous_; }
+KeyRecorder* KeyRecorder::Active() { return active_recorder; }
+
+void KeyRecorder::Record(const std::string& path, const std::vector<std::string>& allowed) {
+  std::string base;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    base += path[i];
+    if (path[i] == '[') {
+      while (i + 1 < path.size() && path[i + 1] != ']') ++i;
+    }
+  }
+  for (const auto& k : allowed) keys_.insert(base.empty() ? k : base + "." + k);
+}
+
 std::string IndexPath(const std::string& path, std::size_t index) {
   return path + "[" + std::to_string(index) + "]";
 }
@@ -314,6 +333,7 @@ std::string IndexPath(const std::string& path, std::size_t index) {
 MapReader::MapReader(const YAML::Node& node, std::string file, std::string path,
                      const std::vector<std::string>& allowed)
     : node_(node), file_(std::move(file)), path_(std::move(path)) {
+  if (KeyRecorder* r = KeyRecorder::Active(); r != nullptr) r->Record(path_, allowed);
   if (!node_.IsMap()) {
     throw ConfigError(file_, path_.empty() ? "(root)" : path_,
                       node_.IsNull() || !node_.IsDefined() ? "expected a map of keys, got nothing"
@@ -405,6 +425,8 @@ double MapReader::AreaOrDiameter(const std::string& area_key,
   if (!a && !d) Fail(area_key, "missing required key (or give " + diameter_key + ")");
   if (a) return Quantity(area_key, Dimension::kArea);
   const double dia = Quantity(diameter_key, Dimension::kLength);
+  // Checked here: squaring would hide the sign from the caller's check of the area.
+  if (!(dia > 0.0)) Fail(diameter_key, "must be > 0 (got " + FormatNumber(dia) + " m)");
   return 0.25 * models::kPi * dia * dia;
 }
 

@@ -110,6 +110,29 @@ class MapReader {
   std::set<std::string> keys_;
 };
 
+/// Records the keys every MapReader allows, by map path, while it is alive on this thread
+/// (the config reference test: every key the loader accepts must be documented). Paths have
+/// sequence indices removed: "segments[3]" -> "segments[]". Start-up only; not for the
+/// real-time path.
+class KeyRecorder {
+ public:
+  KeyRecorder();
+  ~KeyRecorder();
+  KeyRecorder(const KeyRecorder&) = delete;
+  KeyRecorder& operator=(const KeyRecorder&) = delete;
+
+  /// Full key paths ("cars.ccu.aux_volume") of every allowed key of every map read so far.
+  const std::set<std::string>& keys() const { return keys_; }
+  /// Called by MapReader.
+  void Record(const std::string& path, const std::vector<std::string>& allowed);
+  /// The recorder active on this thread, or null.
+  static KeyRecorder* Active();
+
+ private:
+  std::set<std::string> keys_;
+  KeyRecorder* previous_{nullptr};
+};
+
 /// Full dotted path of element `index` of the sequence at `path`: "events[2]".
 std::string IndexPath(const std::string& path, std::size_t index);
 

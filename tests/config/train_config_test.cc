@@ -503,6 +503,9 @@ TEST(LoadTrainErrors, OutOfRange) {
               "cars.ccu.service_area", "must be > 0 (got '-20 mm2')");
   ExpectError(Variant("    service_area: 20 mm2\n", "    service_diameter: 0 mm\n"),
               "cars.ccu.service_diameter", "must be > 0");
+  // A negative diameter squares to a positive area: refused before squaring.
+  ExpectError(Variant("    service_area: 20 mm2\n", "    service_diameter: -5 mm\n"),
+              "cars.ccu.service_diameter", "must be > 0");
   ExpectError(Variant("  feed_valve: 90 psi\n", "  feed_valve: 150 psi\n"),
               "brake_valve.feed_valve", "must be below main_reservoir (140 psi)");
   ExpectError(Variant("  step: 1 ms\n", "  step: 20 ms\n"), "simulation.step",
