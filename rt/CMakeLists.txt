@@ -1,9 +1,10 @@
 find_package(CLI11 REQUIRED)
 # The brake-hil executable. `simulate` runs the models offline as fast as possible; the
 # real-time loop (`run`) arrives with issue 3.
-add_library(rt_sim STATIC sim/simulate.cc sim/csv_writer.cc)
+add_library(rt_sim STATIC sim/simulate.cc sim/csv_writer.cc check/check_config.cc)
 target_include_directories(rt_sim PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(rt_sim PUBLIC models config)
+find_package(yaml-cpp REQUIRED)
+target_link_libraries(rt_sim PUBLIC models config PRIVATE yaml-cpp)
 
 # The real-time loop library (issue 3).
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/loop/CMakeLists.txt)
@@ -23,3 +24,8 @@ target_link_libraries(rt_run PUBLIC rt_loop rt_sim drivers_can drivers_lcm confi
 
 add_executable(brake-hil main.cc)
 target_link_libraries(brake-hil PRIVATE rt_run rt_sim CLI11::CLI11)
+
+# cmake --install / the Debian package: <prefix>/bin/brake-hil (finds its default config files
+# in <prefix>/share/brake-hil/config, config/loader/config_dir.h).
+include(GNUInstallDirs)
+install(TARGETS brake-hil RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,13 +2,18 @@
 // This file is the only place that wires configuration, models and (later) drivers together;
 // it catches configuration errors once and maps them to exit status 2.
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "config/loader/config_dir.h"
 #include "config/loader/scenario.h"
@@ -18,6 +23,7 @@
 #include "models/loco_brake/loco_brake.h"
 #include "models/train/track.h"
 #include "models/train/train_dynamics.h"
+#include "rt/check/check_config.h"
 #include "rt/run/run.h"
 #include "rt/sim/simulate.h"
 
@@ -91,8 +97,51 @@ void PrintSummary(const brake_hil::rt::SimulateSummary& s, const std::string& ou
   if (!out.empty()) std::printf("wrote %s\n", out.c_str());
 }
 
+// A progress bar on stderr for `simulate` when stderr is a terminal: drawn only once the run
+// has taken 1 s of wall time and is expected to take 3 s or more, redrawn at most 10 times a
+// second, erased at the end (the summary follows on a clean line).
+class ProgressBar {
+ public:
+  explicit ProgressBar(bool enabled) : enabled_(enabled), wall0_(Clock::now()) {}
+  ~ProgressBar() { Erase(); }
+
+  void Update(double t_s, double duration_s) {
+    if (!enabled_ || duration_s <= 0.0) return;
+    const auto now = Clock::now();
+    const double wall = std::chrono::duration<double>(now - wall0_).count();
+    if (wall < 1.0 || now - last_draw_ < std::chrono::milliseconds(100)) return;
+    const double fraction = std::clamp(t_s / duration_s, 0.0, 1.0);
+    const double total_wall = fraction > 0.0 ? wall / fraction : 1e9;
+    if (!drawn_ && total_wall < 3.0) return;
+    last_draw_ = now;
+    drawn_ = true;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(fraction * kWidth);
+    char bar[kWidth + 1];
+    for (int i = 0; i < kWidth; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[kWidth] = '\0';
+    std::fprintf(stderr, "\r[%s] %3.0f%%  t = %.0f / %.0f s  %.0fx real time  %.0f s left\033[K",
+                 bar, fraction * 100.0, t_s, duration_s, wall > 0.0 ? t_s / wall : 0.0,
+                 std::max(0.0, total_wall - wall));
+    std::fflush(stderr);
+  }
+  void Erase() {
+    if (!drawn_) return;
+    std::fprintf(stderr, "\r\033[K");
+    std::fflush(stderr);
+    drawn_ = false;
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  bool enabled_;
+  bool drawn_{false};
+  Clock::time_point wall0_;
+  Clock::time_point last_draw_{};
+};
+
 int Simulate(const std::string& train_path, const std::string& scenario_path,
-             const std::string& out_path, double every_s, bool with_train) {
+             const std::string& out_path, double every_s, bool with_train, bool progress) {
   namespace cfg = brake_hil::config;
   using brake_hil::models::AirBrakeSystem;
   // Configuration first: nothing is simulated or written unless all of it is valid.
@@ -121,11 +170,16 @@ int Simulate(const std::string& train_path, const std::string& scenario_path,
   }
   brake_hil::rt::SimulateOptions options;
   options.every_s = every_s;
+  // Not when stderr is piped, nor when the CSV itself goes to the terminal.
+  ProgressBar bar(progress && ::isatty(STDERR_FILENO) == 1 &&
+                  !(to_stdout && ::isatty(STDOUT_FILENO) == 1));
+  options.progress = [&bar](double t_s, double duration_s) { bar.Update(t_s, duration_s); };
   brake_hil::rt::SimulateModels models;
   models.air = system.get();
   models.loco = &loco;
   models.dynamics = with_train ? dynamics.get() : nullptr;
   const auto summary = brake_hil::rt::RunScenario(models, scenario, options, csv);
+  bar.Erase();
   if (file.is_open()) {
     file.close();
     if (!file) {
@@ -170,6 +224,9 @@ int main(int argc, char** argv) {
   bool no_train = false;
   sim->add_flag("--no-train", no_train,
                 "air brake only: no train motion (no motion columns; about 2.5x faster)");
+  bool no_progress = false;
+  sim->add_flag("--no-progress", no_progress,
+                "no progress bar (it is shown on a terminal only, for runs of 3 s or more)");
 
   brake_hil::rt::RunOptions run_opt;
   run_opt.train_path = DefaultConfig("trains/freight-100.yaml");
@@ -229,6 +286,20 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   run->add_flag("--quiet", run_opt.quiet, "no status line once a second");
 
+  std::vector<std::string> check_files;
+  std::string check_kind = "auto";
+  CLI::App* check = app.add_subcommand(
+      "check-config",
+      "Validate train, scenario, track, CAN map and DBC files without running anything (exit 0 "
+      "if all are valid, 2 if any is not)");
+  check->add_option("FILE", check_files, "files to check (kind taken from the content)")
+      ->required();
+  check
+      ->add_option("--kind", check_kind,
+                   "treat every FILE as: auto, train, scenario, track, "
+                   "can-map or dbc")
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -236,8 +307,20 @@ int main(int argc, char** argv) {
     return code == 0 ? kExitOk : kExitBadInput;
   }
   try {
-    if (sim->parsed()) return Simulate(train, scenario, out, every, !no_train);
+    if (sim->parsed()) return Simulate(train, scenario, out, every, !no_train, !no_progress);
     if (run->parsed()) return brake_hil::rt::RunHil(run_opt);
+    if (check->parsed()) {
+      brake_hil::rt::ConfigKind kind;
+      if (!brake_hil::rt::ParseConfigKind(check_kind, &kind)) {
+        std::fprintf(stderr,
+                     "brake-hil: error: --kind '%s': expected auto, train, scenario, track, "
+                     "can-map or dbc\n",
+                     check_kind.c_str());
+        return kExitBadInput;
+      }
+      return brake_hil::rt::CheckConfigFiles(check_files, kind, std::cout) == 0 ? kExitOk
+                                                                                : kExitBadInput;
+    }
   } catch (const brake_hil::config::ConfigError& e) {
     std::fprintf(stderr, "brake-hil: error: %s\n", e.what());
     return kExitBadInput;

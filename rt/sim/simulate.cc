@@ -145,6 +145,8 @@ SimulateSummary RunScenario(const SimulateModels& models, const config::Scenario
     s.set_handle(config::HandleAt(scenario, t_in));
     if (csv != nullptr && k % steps_per_row == 0) WriteRow(s, dyn, loco_state.bc_pa, &line, csv);
     if (k == total_steps) break;
+    if (options.progress && k % options.progress_every_steps == 0)
+      options.progress(t, scenario.duration_s);
     if (s.Step() != models::StepStatus::kOk) {
       sum.model_failed = true;
       break;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <ostream>
 #include <string>
 
@@ -62,6 +63,10 @@ struct SimulateModels {
 /// Options for RunScenario.
 struct SimulateOptions {
   double every_s{0.1};  ///< CSV row period; a whole number of model steps
+  /// Called every `progress_every_steps` steps with the model time and the scenario's
+  /// duration, s (a progress bar); empty = not called.
+  std::function<void(double t_s, double duration_s)> progress;
+  std::int64_t progress_every_steps{1000};
 };
 
 /// Number of model steps per CSV row, or throws config::ConfigError(key "--every") if `every_s`
