@@ -22,6 +22,7 @@ constexpr std::uint8_t kPenaltyBit = 0x01;
 constexpr std::uint8_t kStandTimeoutBit = 0x02;
 constexpr std::uint8_t kDeadlineFaultBit = 0x04;
 constexpr std::uint8_t kEmergencyBit = 0x08;
+constexpr std::uint8_t kModelFaultBit = 0x10;
 constexpr std::uint8_t kCounterMask = 0x0F;
 constexpr std::uint8_t kNibbleMask = 0x0F;
 
@@ -211,6 +212,7 @@ void EncodeStatus(const EmulatorStatus& s, std::uint32_t id, CanFrame* out) noex
   if (s.stand_timeout) flags |= kStandTimeoutBit;
   if (s.deadline_fault) flags |= kDeadlineFaultBit;
   if (s.emergency) flags |= kEmergencyBit;
+  if (s.model_fault) flags |= kModelFaultBit;
   out->data[kStatusFlags] = flags;
   out->data[kCounterByte] = static_cast<std::uint8_t>(s.counter & kCounterMask);
   out->data[kCrcByte] = Crc8J1850(out->data, kCrcByte);
@@ -221,7 +223,7 @@ RejectReason DecodeStatus(const CanFrame& frame, std::uint32_t id, EmulatorStatu
   if (!CrcMatches(frame)) return RejectReason::kBadCrc;
   const std::uint8_t* d = frame.data;
   constexpr std::uint8_t kAllFlags =
-      kPenaltyBit | kStandTimeoutBit | kDeadlineFaultBit | kEmergencyBit;
+      kPenaltyBit | kStandTimeoutBit | kDeadlineFaultBit | kEmergencyBit | kModelFaultBit;
   if ((d[kStatusFlags] & ~kAllFlags) != 0 || d[3] != 0 || d[4] != 0 || d[5] != 0 ||
       (d[kCounterByte] & ~kCounterMask) != 0) {
     return RejectReason::kOutOfRange;
@@ -232,6 +234,7 @@ RejectReason DecodeStatus(const CanFrame& frame, std::uint32_t id, EmulatorStatu
   out->stand_timeout = (f & kStandTimeoutBit) != 0;
   out->deadline_fault = (f & kDeadlineFaultBit) != 0;
   out->emergency = (f & kEmergencyBit) != 0;
+  out->model_fault = (f & kModelFaultBit) != 0;
   out->counter = static_cast<std::uint8_t>(d[kCounterByte] & kCounterMask);
   return RejectReason::kNone;
 }

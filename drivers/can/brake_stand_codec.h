@@ -96,6 +96,8 @@ struct EmulatorStatus {
   bool stand_timeout{false};
   bool deadline_fault{false};
   bool emergency{false};  ///< the valve is in emergency (handle or penalty)
+  /// The model produced a non-finite state: latched until restart, emergency applied.
+  bool model_fault{false};
   std::uint8_t counter{0};
 };
 

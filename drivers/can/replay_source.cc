@@ -1,6 +1,7 @@
 #include "drivers/can/replay_source.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <utility>
 
 namespace brake_hil::drivers::can {
@@ -61,11 +62,19 @@ bool ParseTimestamp(std::string_view t, std::int64_t* ns, std::string* error) {
   std::int64_t s = 0, f = 0;
   for (char c : sec) {
     ok = ok && c >= '0' && c <= '9';
+    if (!ok) break;  // (no arithmetic on a rejected field: it could overflow)
     s = s * 10 + (c - '0');
   }
   for (char c : frac) {
     ok = ok && c >= '0' && c <= '9';
+    if (!ok) break;
     f = f * 10 + (c - '0');
+  }
+  // ns since the epoch must fit in int64_t: seconds up to 9223372035 (the year 2262).
+  constexpr std::int64_t kMaxSeconds = (INT64_MAX - 999'999'999) / 1'000'000'000;
+  if (ok && s > kMaxSeconds) {
+    *error = "timestamp " + Quote(t) + " is out of range (after the year 2262)";
+    return false;
   }
   if (!ok) {
     *error =

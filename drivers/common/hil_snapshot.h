@@ -37,6 +37,9 @@ struct ValveSnapshot {
   double speed_mps{0.0};  ///< locomotive speed (speedometer), signed, + = towards +s
   /// Power controls as applied (idle during a penalty or emergency), 0..8 each.
   std::uint8_t throttle_notch{0}, dynamic_brake_notch{0};
+  /// A model produced a non-finite state (latched until restart; emergency is applied).
+  bool model_fault{false};
+  std::int64_t model_fault_step{-1};  ///< step k whose step produced it, -1 = none
 };
 
 /// One accepted stand command, as applied (published for every accepted frame, so a
@@ -133,6 +136,10 @@ struct LoopStats {
   std::int64_t ring_drops{0};
   std::int64_t lcm_publish_errors{0};
   std::int64_t can_tx_errors{0};
+  // Model fault (latched until restart), as ValveSnapshot's.
+  bool model_fault{false};
+  std::int64_t model_fault_step{-1};
+  std::uint8_t model_fault_source{0};  ///< rt::ModelFault: 0 none, 1 air brake, 2 train dynamics
 };
 
 }  // namespace brake_hil::drivers

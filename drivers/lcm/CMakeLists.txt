@@ -65,6 +65,11 @@ if(BRAKE_HIL_LCM_JAR)
     COMMENT "lcm-gen (Java) + javac + jar: brake_hil_lcmtypes.jar"
     VERBATIM)
   add_custom_target(lcm_types_jar ALL DEPENDS ${lcm_jar})
+  # The jar's path for tests ($<TARGET_PROPERTY:lcm_types_jar,JAR_FILE>).
+  set_target_properties(lcm_types_jar PROPERTIES JAR_FILE ${lcm_jar})
+  include(GNUInstallDirs)
+  install(FILES ${lcm_jar} DESTINATION ${CMAKE_INSTALL_DATADIR}/java
+          RENAME brake-hil-lcmtypes.jar)
 endif()
 
 # Publisher and URL check (links liblcm).
@@ -76,3 +81,7 @@ target_include_directories(drivers_lcm SYSTEM PUBLIC ${LCM_INCLUDE_DIR})
 # so log readers do not need a working LCM bus.
 add_library(lcm_log STATIC lcm_message_summary.cc lcm_log_reader.cc)
 target_link_libraries(lcm_log PUBLIC drivers_common PRIVATE lcm_types)
+
+# The message definitions, for users who generate their own bindings (lcm-gen).
+include(GNUInstallDirs)
+install(FILES ${lcm_type_files} DESTINATION ${CMAKE_INSTALL_DATADIR}/brake-hil/lcmtypes)

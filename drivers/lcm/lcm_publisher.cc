@@ -333,6 +333,8 @@ bool LcmPublisher::PublishValve(const ValveSnapshot& v) {
   m.speed_mps = v.speed_mps;
   m.throttle_notch = static_cast<std::int8_t>(v.throttle_notch);
   m.dynamic_brake_notch = static_cast<std::int8_t>(v.dynamic_brake_notch);
+  m.model_fault = v.model_fault;
+  m.model_fault_step = v.model_fault_step;
   return Send(names_.valve, m);
 }
 
@@ -444,6 +446,9 @@ bool LcmPublisher::PublishStats(const LoopStats& s) {
   m.ring_drops = s.ring_drops;
   m.lcm_publish_errors = s.lcm_publish_errors;
   m.can_tx_errors = s.can_tx_errors;
+  m.model_fault = s.model_fault;
+  m.model_fault_step = s.model_fault_step;
+  m.model_fault_source = static_cast<std::int8_t>(s.model_fault_source);
   return Send(names_.stats, m);
 }
 

@@ -35,6 +35,22 @@ AirBrakeSystem::AirBrakeSystem(const AirBrakeParams& params, double t0_s)
   k_.setZero(size);
   node_outflow_kg_s_.assign(static_cast<size_t>(n_), 0.0);
   ws_ = pipe_.MakeWorkspace();
+  // Emergency equalisation per car: p with mass(aux = er = bc = p) = mass(aux = er = feed,
+  // bc released); the mass is strictly increasing in p, so bisect between the two.
+  const double feed = valve_.params().feed_valve_pa;
+  emergency_eq_pa_.assign(ccus_.size(), feed);
+  for (size_t c = 0; c < ccus_.size(); ++c) {
+    const Ccu& ccu = ccus_[c];
+    const double atm = ccu.params().atmosphere_pa;
+    const auto equalised = [&](double p) { return ccu.TotalMassKg(CcuState{p, p, p, atm, atm}); };
+    const double target = ccu.TotalMassKg(CcuState{feed, feed, atm, atm, atm});
+    double lo = atm, hi = feed;
+    for (int i = 0; i < 200 && hi - lo > 1e-9; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (equalised(mid) < target ? lo : hi) = mid;
+    }
+    emergency_eq_pa_[c] = 0.5 * (lo + hi);
+  }
   SetCharged();
 }
 
@@ -57,6 +73,30 @@ void AirBrakeSystem::SetCharged() {
   }
   handle_ = HandleCommand{};
   step_count_ = 0;
+  ResetMassBudget();
+}
+
+void AirBrakeSystem::SetFailSafeEmergency() noexcept {
+  const double atm = valve_.params().atmosphere_pa;
+  for (int i = 0; i < n_; ++i) {
+    x_[i] = atm;
+    x_[n_ + i] = 0.0;
+  }
+  x_[2 * n_] = atm;
+  for (int c = 0; c < num_cars(); ++c) {
+    const double p = emergency_eq_pa_[c];
+    const double car_atm = ccus_[c].params().atmosphere_pa;
+    double* y = x_.data() + 2 * n_ + 1 + kCcuStates * c;
+    y[0] = p;
+    y[1] = p;
+    y[2] = ccus_[c].CylinderMassKg(p);
+    y[3] = car_atm;
+    y[4] = car_atm;
+    discrete_[c] = CcuDiscreteState{CcuMode::kEmergency, false, false};
+  }
+  handle_ = HandleCommand{};
+  handle_.position = HandlePosition::kEmergency;
+  ResetMassBudget();  // the state was set, not reached by flows
 }
 
 CcuState AirBrakeSystem::car_state(int car) const {
@@ -78,7 +118,34 @@ double AirBrakeSystem::TotalMassKg() const noexcept {
   return m;
 }
 
-void AirBrakeSystem::Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot) noexcept {
+MassBudget AirBrakeSystem::mass_budget() const noexcept {
+  Flows v;
+  for (int i = 0; i < kNumFlows; ++i) v[i] = budget_sum_[i] + budget_comp_[i];
+  MassBudget b;
+  b.relay_supply_kg = v[kRelaySupply];
+  b.er_supply_kg = v[kErSupply];
+  b.relay_exhaust_kg = v[kRelayExhaust];
+  b.er_exhaust_kg = v[kErExhaust];
+  b.valve_vent_kg = v[kValveVent];
+  b.car_atmosphere_kg = v[kCarAtmosphere];
+  b.pipe_leak_kg = v[kPipeLeak];
+  b.rear_end_kg = v[kRearEnd];
+  return b;
+}
+
+double AirBrakeSystem::MassResidualKg() const noexcept {
+  const MassBudget b = mass_budget();
+  return TotalMassKg() - budget_start_kg_ - (b.mr_in_kg() - b.atmosphere_out_kg());
+}
+
+void AirBrakeSystem::ResetMassBudget() noexcept {
+  budget_sum_.fill(0.0);
+  budget_comp_.fill(0.0);
+  budget_start_kg_ = TotalMassKg();
+}
+
+void AirBrakeSystem::Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot,
+                                 Flows* flows) noexcept {
   // CAUTION: real-time path; no allocation.
   const double* p = x.data();
   double* f = xdot->data();
@@ -87,6 +154,7 @@ void AirBrakeSystem::Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot
   for (int i = 0; i < n_; ++i) node_outflow_kg_s_[i] = 0.0;
   CcuRates r;
   const int nc = num_cars();
+  double car_atmosphere_kg_s = 0.0;
   for (int c = 0; c < nc; ++c) {
     const int off = 2 * n_ + 1 + kCcuStates * c;
     const CcuState s{x[off], x[off + 1], ccus_[c].CylinderPressure(x[off + 2]), x[off + 3],
@@ -99,9 +167,26 @@ void AirBrakeSystem::Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot
     f[off + 3] = r.qac_dot;
     f[off + 4] = r.qs_dot;
     node_outflow_kg_s_[node] += r.pipe_outflow_kg_s;
+    car_atmosphere_kg_s += r.atmosphere_outflow_kg_s;
   }
   pipe_.CalcDerivatives(p, p + n_, valve_out_.pipe_inflow_kg_s, node_outflow_kg_s_.data(), f,
                         f + n_, &ws_);
+  // Boundary flows of this evaluation. The relay either supplies (from P_mr) or exhausts, and
+  // the regulating valve likewise (eq 38: its flow is the ER's only one, so it is recovered
+  // from the ER rate; in emergency the ER only exhausts, to the vent as well).
+  Flows& fl = *flows;
+  const double relay = valve_out_.relay_flow_kg_s;
+  const Valve26cParams& vp = valve_.params();
+  const double er_kg_s = valve_out_.er_dot_pa_per_s * vp.er_volume_m3 /
+                         (kGasConstantAirJPerKgK * vp.air_temperature_k);
+  fl[kRelaySupply] = relay > 0.0 ? relay : 0.0;
+  fl[kRelayExhaust] = relay < 0.0 ? -relay : 0.0;
+  fl[kErSupply] = er_kg_s > 0.0 ? er_kg_s : 0.0;
+  fl[kErExhaust] = er_kg_s < 0.0 ? -er_kg_s : 0.0;
+  fl[kValveVent] = valve_out_.vent_flow_kg_s;
+  fl[kCarAtmosphere] = car_atmosphere_kg_s;
+  fl[kPipeLeak] = ws_.leak_outflow_kg_s;
+  fl[kRearEnd] = ws_.rear_outflow_kg_s;
 }
 
 StepStatus AirBrakeSystem::Step() noexcept {
@@ -115,12 +200,22 @@ StepStatus AirBrakeSystem::Step() noexcept {
   }
   // 2. SSP-RK3 (Shu & Osher 1988). noalias(): no temporaries, no allocation.
   const double h = dt_s_;
-  Derivatives(x_, &k_);
+  Derivatives(x_, &k_, &stage_flows_[0]);
   x1_.noalias() = x_ + h * k_;
-  Derivatives(x1_, &k_);
+  Derivatives(x1_, &k_, &stage_flows_[1]);
   x1_ = 0.75 * x_ + 0.25 * (x1_ + h * k_);
-  Derivatives(x1_, &k_);
+  Derivatives(x1_, &k_, &stage_flows_[2]);
   x_ = (1.0 / 3.0) * x_ + (2.0 / 3.0) * (x1_ + h * k_);
+  // Mass budget with the same stages: the Shu-Osher form above is x_{k+1} = x_k + h (k_1 + k_2
+  // + 4 k_3) / 6, and the mass is linear in the state, so the boundary flows integrate with
+  // those weights. Each increment goes into a compensated sum (Neumaier).
+  for (int i = 0; i < kNumFlows; ++i) {
+    const double d = h * (stage_flows_[0][i] + stage_flows_[1][i] + 4.0 * stage_flows_[2][i]) / 6.0;
+    const double sum = budget_sum_[i];
+    const double t = sum + d;
+    budget_comp_[i] += std::fabs(sum) >= std::fabs(d) ? (sum - t) + d : (d - t) + sum;
+    budget_sum_[i] = t;
+  }
   // The end values of q are algebraic (boundary conditions, never integrated); store the last
   // stage's values so that the state vector reads sensibly.
   x_[n_] = pipe_.HeadQ(valve_out_.pipe_inflow_kg_s);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,28 @@ struct AirBrakeParams {
 };
 
 enum class StepStatus : std::uint8_t { kOk = 0, kNonFinite = 1 };
+
+/// Air that crossed the boundary of the coupled system (pipe + equalizing reservoir + CCUs)
+/// since the last reset, kg. Each class is the time integral of the flow the model used, taken
+/// with the state's SSP-RK3 weights, so TotalMassKg() - start = mr_in_kg() -
+/// atmosphere_out_kg() up to round-off (AirBrakeSystem::MassResidualKg).
+struct MassBudget {
+  // In from the main reservoir (the valve's source, eq 35 flows from P_mr).
+  double relay_supply_kg{0.0};  ///< relay valve into the pipe (eq 55, mdot_1,4 < 0)
+  double er_supply_kg{0.0};     ///< regulating valve into the ER (eq 38)
+  // Out to atmosphere (signed: < 0 would be air drawn in).
+  double relay_exhaust_kg{0.0};   ///< relay exhaust of the pipe (eq 69 + A_1,5)
+  double er_exhaust_kg{0.0};      ///< regulating-valve exhaust and the emergency ER vent
+  double valve_vent_kg{0.0};      ///< emergency vent valve at the head of the pipe
+  double car_atmosphere_kg{0.0};  ///< every CCU (CcuRates::atmosphere_outflow_kg_s)
+  double pipe_leak_kg{0.0};       ///< pipe leakage (average-density approach)
+  double rear_end_kg{0.0};        ///< open rear angle cock
+  double mr_in_kg() const noexcept { return relay_supply_kg + er_supply_kg; }
+  double atmosphere_out_kg() const noexcept {
+    return relay_exhaust_kg + er_exhaust_kg + valve_vent_kg + car_atmosphere_kg + pipe_leak_kg +
+           rear_end_kg;
+  }
+};
 
 /// The coupled valve + pipe + CCU system and its one fixed-step integrator.
 ///
@@ -50,6 +73,22 @@ class AirBrakeSystem {
 
   StepStatus Step() noexcept;
 
+  /// Fail-safe state for a model fault (a non-finite state): what an emergency application of
+  /// the fully charged train settles to, set at once. Pipe and equalizing reservoir at
+  /// atmosphere with no flow; every car in emergency with its auxiliary reservoir, emergency
+  /// reservoir and cylinder at EmergencyEqualisationPa(car); quick-action chamber and
+  /// quick-service volume at atmosphere (blown down, so the vent valve is closed); handle in
+  /// emergency. The step count (model time) is kept. With the handle in emergency this state
+  /// is an equilibrium: no air moves. Allocation-free.
+  void SetFailSafeEmergency() noexcept;
+  /// Absolute pressure at which car `car`'s auxiliary and emergency reservoirs, charged to the
+  /// feed valve pressure, equalise with its released cylinder (their air mass conserved).
+  /// A service application only moves air from the auxiliary reservoir into the cylinder, so
+  /// an emergency from any application of a charged train ends here too, give or take the air
+  /// its charging chokes exchanged with the pipe before the car tripped (freight-100: within
+  /// 106 Pa).
+  double EmergencyEqualisationPa(int car) const noexcept { return emergency_eq_pa_[car]; }
+
   // --- State access -------------------------------------------------------------------------
   std::int64_t step_count() const { return step_count_; }
   double time_s() const { return t0_s_ + static_cast<double>(step_count_) * dt_s_; }
@@ -74,17 +113,45 @@ class AirBrakeSystem {
   /// Total air mass in pipe + CCUs + ER, kg (diagnostic; the valve's MR is a source).
   double TotalMassKg() const noexcept;
 
+  // --- Air-mass budget ------------------------------------------------------------------------
+  /// Boundary flows integrated since the last reset (SetCharged, SetFailSafeEmergency,
+  /// ResetMassBudget).
+  MassBudget mass_budget() const noexcept;
+  /// TotalMassKg() at the last reset.
+  double mass_budget_start_kg() const noexcept { return budget_start_kg_; }
+  /// Conservation residual TotalMassKg() - start - (in - out), kg: round-off only (the
+  /// semi-discrete system conserves mass exactly and RK3 is linear in the state).
+  double MassResidualKg() const noexcept;
+  /// Zeroes the budget and takes the current mass as its start. Call after writing the state
+  /// through mutable_state(): such a write is not a flow.
+  void ResetMassBudget() noexcept;
+
   const Eigen::VectorXd& state() const { return x_; }
   Eigen::VectorXd& mutable_state() { return x_; }
 
  private:
-  void Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot) noexcept;
+  // Boundary flows of one derivative evaluation, kg/s, in MassBudget's order.
+  enum : int {
+    kRelaySupply = 0,
+    kErSupply,
+    kRelayExhaust,
+    kErExhaust,
+    kValveVent,
+    kCarAtmosphere,
+    kPipeLeak,
+    kRearEnd,
+    kNumFlows
+  };
+  using Flows = std::array<double, kNumFlows>;
+
+  void Derivatives(const Eigen::VectorXd& x, Eigen::VectorXd* xdot, Flows* flows) noexcept;
 
   BrakePipe pipe_;
   Valve26c valve_;
   std::vector<Ccu> ccus_;
   std::vector<int> car_node_;
   std::vector<CcuDiscreteState> discrete_;
+  std::vector<double> emergency_eq_pa_;  // per car, for SetFailSafeEmergency
   int n_{0};
   double dt_s_{1e-3};
   double t0_s_{0.0};
@@ -95,6 +162,11 @@ class AirBrakeSystem {
   std::vector<double> node_outflow_kg_s_;
   BrakePipe::Workspace ws_;
   Valve26cOutputs valve_out_{};
+  // Mass budget: per class a compensated (Neumaier) sum of the step increments, so that the
+  // accumulation adds no round-off beyond the state's own.
+  Flows stage_flows_[3]{};
+  Flows budget_sum_{}, budget_comp_{};
+  double budget_start_kg_{0.0};
 };
 
 }  // namespace brake_hil::models

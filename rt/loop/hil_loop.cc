@@ -11,12 +11,14 @@ namespace brake_hil::rt {
 
 using models::PaAbsToKpag;
 
-const char* LoopErrorName(LoopError e) noexcept {
-  switch (e) {
-    case LoopError::kNone:
+const char* ModelFaultName(ModelFault f) noexcept {
+  switch (f) {
+    case ModelFault::kNone:
       return "none";
-    case LoopError::kNonFinite:
-      return "the model produced a non-finite state";
+    case ModelFault::kAirBrake:
+      return "the air brake model produced a non-finite state";
+    case ModelFault::kTrainDynamics:
+      return "the train dynamics model produced a non-finite state";
   }
   return "unknown";
 }
@@ -83,12 +85,13 @@ void HilLoop::Start() noexcept {
   start_ns_ = clock_->NowNs();
   next_tick_ns_ = start_ns_;
   supervisor_->Start(start_ns_);
+  if (dyn_ != nullptr) last_head_s_m_ = std::isfinite(dyn_->s_m(0)) ? dyn_->s_m(0) : 0.0;
   started_ = true;
 }
 
 bool HilLoop::RunOnce() noexcept {
-  if (error_ != LoopError::kNone) return false;
   if (!started_) Start();
+  if (done()) return false;
   const std::int64_t period = options_.period_ns;
   const std::int64_t due_ns = next_tick_ns_;
   clock_->SleepUntilNs(due_ns);
@@ -115,7 +118,14 @@ bool HilLoop::RunOnce() noexcept {
   // The next grid time after now (after a resync the skipped steps are never run).
   next_tick_ns_ = due_ns + due * period;
   for (std::int64_t i = 0; i < run; ++i) {
-    if (!Tick(due_ns + i * period)) return false;
+    // A stop request ends a catch-up after the current tick: the ticks not run stay due (the
+    // schedule resumes at the first of them; nothing is counted as run or skipped).
+    if (i > 0 && options_.stop != nullptr && options_.stop->load(std::memory_order_relaxed)) {
+      stats_.AddCatchupTicks(i - run);
+      next_tick_ns_ = due_ns + i * period;
+      return true;
+    }
+    Tick(due_ns + i * period);
   }
   // Counted after the ticks that ran, so the loop clock (below) never steps back.
   skipped_ticks_ += skip;
@@ -135,7 +145,14 @@ void HilLoop::set_loco_brake(const models::LocoBrake* brake) noexcept {
     loco_state_ = brake->Charged(system_->bp_head_pa() - system_->valve().params().atmosphere_pa);
 }
 
-bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
+void HilLoop::LatchModelFault(ModelFault fault, std::int64_t k) noexcept {
+  ++model_fault_resets_;
+  if (model_fault_ != ModelFault::kNone) return;  // latched: the first fault is the one kept
+  model_fault_ = fault;
+  model_fault_step_ = k;
+}
+
+void HilLoop::Tick(std::int64_t tick_ns) noexcept {
   // Loop time: the schedule minus the steps a resync skipped, i.e. model time on the
   // monotonic base. Sources that produce frames on the loop's clock (the virtual stand,
   // replays) read on it and are supervised on it. Device frames arrive in real time, so the
@@ -173,14 +190,15 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
   }
   supervisor_->Update(on_loop_clock ? loop_ns : clock_->NowNs());
 
-  // 2. Inputs to the model.
-  system_->set_handle(supervisor_->applied());
-  // 3. Step.
+  // 2. Inputs to the model: after a model fault, emergency until restart (fail-safe).
+  models::HandleCommand emergency;
+  emergency.position = models::HandlePosition::kEmergency;
+  system_->set_handle(model_fault_ != ModelFault::kNone ? emergency : supervisor_->applied());
+  // 3. Step. A non-finite air brake is replaced by its fail-safe (vented, emergency) state.
   const std::int64_t k = system_->step_count();
   if (system_->Step() != models::StepStatus::kOk) {
-    error_ = LoopError::kNonFinite;
-    error_step_ = k;
-    return false;
+    LatchModelFault(ModelFault::kAirBrake, k);
+    system_->SetFailSafeEmergency();
   }
   ++ticks_;
   if (loco_ != nullptr) {
@@ -196,13 +214,20 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
     const drivers::can::StandCommand& cmd = supervisor_->stand_command();
     const bool cut = supervisor_->penalty_active() ||
                      system_->handle().position == models::HandlePosition::kEmergency;
-    dyn_->set_power(models::AllowedThrottle(cmd.throttle_notch, cut), cmd.dynamic_brake_notch);
+    if (model_fault_ != ModelFault::kNone) {
+      dyn_->set_power(0, 0);  // the model is not trusted: no power at all
+    } else {
+      dyn_->set_power(models::AllowedThrottle(cmd.throttle_notch, cut), cmd.dynamic_brake_notch);
+    }
     models::FillCylinderPressures(*system_, loco_ != nullptr ? loco_state_.bc_pa : 0.0, dyn_);
     if (dyn_->Step() != models::StepStatus::kOk) {
-      error_ = LoopError::kNonFinite;
-      error_step_ = k;
-      return false;
+      // At rest where the locomotive last was; the (healthy) air brake goes to emergency from
+      // the next step, and the snapshot below already shows that handle.
+      LatchModelFault(ModelFault::kTrainDynamics, k);
+      dyn_->SetInitial(last_head_s_m_, 0.0);
+      system_->set_handle(emergency);
     }
+    last_head_s_m_ = dyn_->s_m(0);
   }
 
   // 4. Publish.
@@ -239,7 +264,6 @@ bool HilLoop::Tick(std::int64_t tick_ns) noexcept {
       rings_.stats->CommitPush();
     }
   }
-  return true;
 }
 
 bool HilLoop::DeadlineFaultRecent() const noexcept {
@@ -271,6 +295,8 @@ void HilLoop::FillValve(std::int64_t utime, drivers::ValveSnapshot* v) const noe
   v->stand_timeout = supervisor_->stand_timeout();
   v->deadline_fault = DeadlineFaultRecent();
   v->emergency = h.position == models::HandlePosition::kEmergency;
+  v->model_fault = model_fault_ != ModelFault::kNone;
+  v->model_fault_step = model_fault_step_;
   if (dyn_ != nullptr) {
     v->speed_mps = dyn_->v_mps(0);
     v->throttle_notch = static_cast<std::uint8_t>(dyn_->throttle_notch());
@@ -339,6 +365,9 @@ void HilLoop::FillStats(std::int64_t utime, drivers::LoopStats* s) const noexcep
   s->ring_drops = static_cast<std::int64_t>(drops);
   s->lcm_publish_errors = 0;  // publisher's
   s->can_tx_errors = 0;       // publisher's
+  s->model_fault = model_fault_ != ModelFault::kNone;
+  s->model_fault_step = model_fault_step_;
+  s->model_fault_source = static_cast<std::uint8_t>(model_fault_);
 }
 
 }  // namespace brake_hil::rt

@@ -26,6 +26,9 @@ struct HilLoopOptions {
   /// Stop after this many ticks (RunOnce never runs past it, catch-up included); <= 0 = never.
   std::int64_t max_ticks{0};
   int train_every{20};  ///< TrainSnapshot every this many ticks (20 -> 50 Hz at 1 ms)
+  /// If given and set (SIGINT/SIGTERM), RunOnce returns after the current tick instead of
+  /// running the rest of a catch-up (up to max_catchup ticks).
+  const std::atomic<bool>* stop{nullptr};
   TimingStatsOptions timing{};
 };
 
@@ -39,11 +42,14 @@ struct HilLoopRings {
   SpscRing<drivers::LoopStats>* stats{nullptr};        ///< every second of model time
 };
 
-enum class LoopError : std::uint8_t {
+/// A model fault: the first model whose state became non-finite (NaN or infinite). Latched
+/// until restart; the loop keeps running in the fail-safe state (see HilLoop).
+enum class ModelFault : std::uint8_t {
   kNone = 0,
-  kNonFinite = 1,  ///< the model produced a non-finite state; the loop stopped
+  kAirBrake = 1,       ///< valve, pipe or a car control unit (models::AirBrakeSystem)
+  kTrainDynamics = 2,  ///< the train's motion (models::TrainDynamics)
 };
-const char* LoopErrorName(LoopError e) noexcept;
+const char* ModelFaultName(ModelFault f) noexcept;
 
 /// The real-time loop: a fixed-period schedule on an absolute monotonic time grid, one model
 /// step per period.
@@ -73,6 +79,23 @@ const char* LoopErrorName(LoopError e) noexcept;
 /// LoopStats::ring_drops is the sum of the loop's four rings' drops(); lcm_publish_errors and
 /// can_tx_errors are zeroed for the publisher to fill.
 ///
+/// Model fault. A non-finite state never stops the loop (a stand must keep seeing a braked
+/// train) and is never published. The first one latches model_fault() with the step k whose
+/// step produced it; from then until restart the loop applies emergency, as a train whose pipe
+/// has burst: the automatic handle is held in emergency whatever the stand commands (the
+/// supervisor still checks and counts its frames), throttle idle and dynamic brake off.
+///  - Air brake non-finite (in this tick or any later one): its state is replaced, in the same
+///    tick, by AirBrakeSystem::SetFailSafeEmergency(): pipe vented to atmosphere, every car in
+///    emergency at its emergency equalisation pressure. Its last state is garbage, so the
+///    fail-safe state is the emergency of the charged train, not a continuation of it.
+///  - Train dynamics non-finite: the train is put at rest at the locomotive's last finite
+///    position (TrainDynamics::SetInitial: couplers at mid-slack, work accounts zeroed); the
+///    air brake, still healthy, vents through its own emergency from the next step on.
+/// Either reset is finite and allocation-free, so every later tick runs on the same schedule
+/// and cost; model_fault_resets() counts the ticks that needed one (1 if the fault does not
+/// recur). ValveSnapshot and LoopStats carry the fault flag and step. (The locomotive brake is
+/// a first-order lag of finite inputs, so it cannot become non-finite on its own.)
+///
 /// Real-time safety: after construction nothing allocates, locks, logs or throws; the only
 /// calls out are CanSource::Read, the LoopClock and the rings. Owns nothing: every pointer
 /// given to the constructor must outlive the loop.
@@ -100,20 +123,25 @@ class HilLoop {
   /// Anchors the schedule at clock->NowNs() (tick 0 due now) and starts the supervisor's
   /// timeout clock there. Run() calls it if it has not been called.
   void Start() noexcept;
-  /// One wakeup (see the class comment). Returns false once the loop has stopped on an error.
+  /// One wakeup (see the class comment). Returns false once done() (nothing left to run; a
+  /// model fault does not stop the loop).
   bool RunOnce() noexcept;
-  /// RunOnce() until `stop` is set or an error stops the loop (see error()). Never throws.
+  /// RunOnce() until `stop` is set or done(). Never throws.
   void Run(const std::atomic<bool>& stop) noexcept;
   /// One tick as if due at monotonic time `tick_ns` (RunOnce calls this; tests may call it
-  /// directly). Returns false, and sets error(), if the model step failed.
-  bool Tick(std::int64_t tick_ns) noexcept;
+  /// directly).
+  void Tick(std::int64_t tick_ns) noexcept;
 
   // --- State and counters ---------------------------------------------------------------------
   bool started() const noexcept { return started_; }
   /// options().max_ticks reached.
   bool done() const noexcept { return options_.max_ticks > 0 && ticks_ >= options_.max_ticks; }
-  LoopError error() const noexcept { return error_; }
-  std::int64_t error_step() const noexcept { return error_step_; }  ///< step k that failed
+  /// The latched model fault (kNone if none), and the step k whose step produced it (-1 if
+  /// none; model time k dt at the start of that step).
+  ModelFault model_fault() const noexcept { return model_fault_; }
+  std::int64_t model_fault_step() const noexcept { return model_fault_step_; }
+  /// Ticks whose model state had to be reset to the fail-safe state (>= 1 once faulted).
+  std::int64_t model_fault_resets() const noexcept { return model_fault_resets_; }
   std::int64_t start_ns() const noexcept { return start_ns_; }
   std::int64_t next_tick_ns() const noexcept { return next_tick_ns_; }
   std::int64_t ticks() const noexcept { return ticks_; }  ///< ticks run by this loop
@@ -157,6 +185,7 @@ class HilLoop {
   void FillTrain(std::int64_t utime, drivers::TrainSnapshot* t) const noexcept;
   void FillStats(std::int64_t utime, drivers::LoopStats* s) const noexcept;
   bool DeadlineFaultRecent() const noexcept;
+  void LatchModelFault(ModelFault fault, std::int64_t k) noexcept;
 
   models::AirBrakeSystem* system_;
   drivers::can::CanSource* can_;
@@ -173,8 +202,10 @@ class HilLoop {
   double mr_kpag_{0.0};
 
   bool started_{false};
-  LoopError error_{LoopError::kNone};
-  std::int64_t error_step_{-1};
+  ModelFault model_fault_{ModelFault::kNone};
+  std::int64_t model_fault_step_{-1};
+  std::int64_t model_fault_resets_{0};
+  double last_head_s_m_{0.0};  // locomotive position after the last finite dynamics step
   std::int64_t start_ns_{0};
   std::int64_t next_tick_ns_{0};
   std::int64_t ticks_{0};

@@ -28,8 +28,8 @@ namespace brake_hil::rt {
 /// live on separate cache lines, each beside the other side's cached copy of it.
 ///
 /// Exactly one thread may call the producer functions (TryBeginPush, CommitPush, TryPush) and
-/// exactly one the consumer functions (TryFront, Pop). drops(), capacity() and SizeApprox() may
-/// be called from any thread.
+/// exactly one the consumer functions (TryFront, Pop). drops(), pushes(), capacity() and
+/// SizeApprox() may be called from any thread.
 template <typename T>
 class SpscRing {
  public:
@@ -95,6 +95,8 @@ class SpscRing {
   std::size_t capacity() const noexcept { return slots_.size(); }
   /// Pushes dropped because the ring was full, since construction.
   std::uint64_t drops() const noexcept { return drops_.load(std::memory_order_relaxed); }
+  /// Pushes committed since construction (so attempted pushes = pushes() + drops()).
+  std::uint64_t pushes() const noexcept { return head_.load(std::memory_order_acquire); }
   /// Items in the ring at some instant during the call.
   std::size_t SizeApprox() const noexcept {
     const std::uint64_t tail = tail_.load(std::memory_order_acquire);

@@ -42,6 +42,32 @@ const char* HandleShort(std::uint8_t h) {
 
 }  // namespace
 
+std::int64_t NextSendNs(std::int64_t due_ns, std::int64_t now_ns, std::int64_t period_ns) {
+  const std::int64_t next = due_ns + period_ns;
+  return next > now_ns ? next : now_ns + period_ns;
+}
+
+drivers::can::Gauges GaugesFromValve(const drivers::ValveSnapshot& v) {
+  drivers::can::Gauges g;
+  g.er_psig = v.er_kpag / kKpaPerPsi;
+  g.bp_psig = v.bp_head_kpag / kKpaPerPsi;
+  g.mr_psig = v.mr_kpag / kKpaPerPsi;
+  g.loco_bc_psig = v.loco_bc_kpag / kKpaPerPsi;
+  g.speed_mph = drivers::can::MpsToMph(v.speed_mps);  // saturates to +-327.67 mph on the wire
+  return g;
+}
+
+drivers::can::EmulatorStatus StatusFromValve(const drivers::ValveSnapshot& v) {
+  drivers::can::EmulatorStatus s;
+  s.flow_cfm = drivers::can::KgPerSToScfm(std::max(0.0, v.flow_kg_s));
+  s.penalty_active = v.penalty_active;
+  s.stand_timeout = v.stand_timeout;
+  s.deadline_fault = v.deadline_fault;
+  s.emergency = v.emergency;
+  s.model_fault = v.model_fault;
+  return s;
+}
+
 PublisherThread::PublisherThread(const PublisherOptions& options, const Rings& rings,
                                  drivers::lcm::LcmPublisher* lcm, drivers::can::SocketCan* can_tx,
                                  std::FILE* status_out)
@@ -91,8 +117,10 @@ void PublisherThread::Main() {
 }
 
 void PublisherThread::Drain() {
-  auto count = [this](bool ok) {
-    if (ok) {
+  // Every LCM publish goes through here (the test hook runs where a blocked send would hold).
+  auto publish = [this](auto&& send) {
+    if (before_publish_) before_publish_();
+    if (send()) {
       published_.fetch_add(1, std::memory_order_relaxed);
     } else {
       lcm_errors_.fetch_add(1, std::memory_order_relaxed);
@@ -101,26 +129,30 @@ void PublisherThread::Drain() {
   // Commands first: every accepted command is published (this is the latency path).
   if (rings_.command != nullptr) {
     while (const drivers::CommandEvent* e = rings_.command->TryFront()) {
-      if (lcm_ != nullptr) count(lcm_->PublishCommand(*e));
+      ++received_.command;
+      if (lcm_ != nullptr) publish([&] { return lcm_->PublishCommand(*e); });
       rings_.command->Pop();
     }
   }
   if (rings_.valve != nullptr) {
     while (const drivers::ValveSnapshot* v = rings_.valve->TryFront()) {
+      ++received_.valve;
       valve_ = *v;
       have_valve_ = true;
       rings_.valve->Pop();
       if (lcm_ != nullptr && Due(valve_.t_s, Period(options_.valve_hz), &next_valve_t_))
-        count(lcm_->PublishValve(valve_));
+        publish([&] { return lcm_->PublishValve(valve_); });
     }
   }
   if (rings_.train != nullptr) {
     while (const drivers::TrainSnapshot* t = rings_.train->TryFront()) {
+      ++received_.train;
       const bool cars = Due(t->t_s, Period(options_.cars_hz), &next_cars_t_);
       const bool pipe = Due(t->t_s, Period(options_.pipe_hz), &next_pipe_t_);
-      if (lcm_ != nullptr && (cars || pipe)) count(lcm_->PublishTrain(*t, pipe, cars));
+      if (lcm_ != nullptr && (cars || pipe))
+        publish([&] { return lcm_->PublishTrain(*t, pipe, cars); });
       // BRAKE_HIL_MOTION rides on the cars' schedule (--cars-hz).
-      if (lcm_ != nullptr && cars) count(lcm_->PublishMotion(*t));
+      if (lcm_ != nullptr && cars) publish([&] { return lcm_->PublishMotion(*t); });
       if (options_.rear_car >= 0 && options_.rear_car < static_cast<int>(t->car_bp_kpag.size())) {
         // Keep what the status line shows (copying the whole snapshot is not needed).
         train_.t_s = t->t_s;
@@ -134,12 +166,13 @@ void PublisherThread::Drain() {
   }
   if (rings_.stats != nullptr) {
     while (const drivers::LoopStats* s = rings_.stats->TryFront()) {
+      ++received_.stats;
       stats_ = *s;
       have_stats_ = true;
       rings_.stats->Pop();
       stats_.lcm_publish_errors = lcm_errors_.load();
       stats_.can_tx_errors = can_tx_errors_.load();
-      if (lcm_ != nullptr) count(lcm_->PublishStats(stats_));
+      if (lcm_ != nullptr) publish([&] { return lcm_->PublishStats(stats_); });
     }
   }
 }
@@ -148,16 +181,10 @@ void PublisherThread::SendCan(std::int64_t now_ns) {
   if (can_tx_ == nullptr || !have_valve_) return;
   namespace can = drivers::can;
   if (options_.gauges_period_s > 0.0 && now_ns >= next_gauges_ns_) {
-    next_gauges_ns_ += static_cast<std::int64_t>(options_.gauges_period_s * 1e9);
-    if (next_gauges_ns_ < now_ns) next_gauges_ns_ = now_ns;  // after a stall: no burst
-    can::Gauges g;
-    g.er_psig = valve_.er_kpag / kKpaPerPsi;
-    g.bp_psig = valve_.bp_head_kpag / kKpaPerPsi;
-    g.mr_psig = valve_.mr_kpag / kKpaPerPsi;
-    g.loco_bc_psig = valve_.loco_bc_kpag / kKpaPerPsi;
-    g.speed_mph = can::MpsToMph(valve_.speed_mps);  // saturates to +-327.67 mph on the wire
+    next_gauges_ns_ = NextSendNs(next_gauges_ns_, now_ns,
+                                 static_cast<std::int64_t>(options_.gauges_period_s * 1e9));
     can::CanFrame f;
-    can::EncodeGauges(g, options_.gauges_id, &f);
+    can::EncodeGauges(GaugesFromValve(valve_), options_.gauges_id, &f);
     if (can_tx_->Write(f)) {
       gauge_frames_.fetch_add(1, std::memory_order_relaxed);
     } else {
@@ -165,14 +192,9 @@ void PublisherThread::SendCan(std::int64_t now_ns) {
     }
   }
   if (options_.status_period_s > 0.0 && now_ns >= next_status_ns_) {
-    next_status_ns_ += static_cast<std::int64_t>(options_.status_period_s * 1e9);
-    if (next_status_ns_ < now_ns) next_status_ns_ = now_ns;
-    can::EmulatorStatus s;
-    s.flow_cfm = can::KgPerSToScfm(std::max(0.0, valve_.flow_kg_s));
-    s.penalty_active = valve_.penalty_active;
-    s.stand_timeout = valve_.stand_timeout;
-    s.deadline_fault = valve_.deadline_fault;
-    s.emergency = valve_.emergency;
+    next_status_ns_ = NextSendNs(next_status_ns_, now_ns,
+                                 static_cast<std::int64_t>(options_.status_period_s * 1e9));
+    can::EmulatorStatus s = StatusFromValve(valve_);
     s.counter = status_counter_;
     status_counter_ = static_cast<std::uint8_t>((status_counter_ + 1) & 0x0F);
     can::CanFrame f;
@@ -193,8 +215,8 @@ void PublisherThread::Print() {
                v.loco_bc_kpag / kKpaPerPsi, drivers::can::MpsToMph(v.speed_mps));
   if (v.throttle_notch != 0) std::fprintf(status_out_, " N%d", v.throttle_notch);
   if (v.dynamic_brake_notch != 0) std::fprintf(status_out_, " DB%d", v.dynamic_brake_notch);
-  std::fprintf(status_out_, "%s%s", v.penalty_active ? " PENALTY" : "",
-               v.stand_timeout ? " STAND-TIMEOUT" : "");
+  std::fprintf(status_out_, "%s%s%s", v.penalty_active ? " PENALTY" : "",
+               v.stand_timeout ? " STAND-TIMEOUT" : "", v.model_fault ? " MODEL-FAULT" : "");
   if (have_stats_ && stats_.can_link_state != 0) {
     static const char* const kLink[] = {"up", "DOWN", "BUS-OFF", "ERROR-PASSIVE"};
     std::fprintf(status_out_, " CAN-%s",

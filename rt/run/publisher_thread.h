@@ -6,7 +6,9 @@
 #include <functional>
 #include <string>
 #include <thread>
+#include <utility>
 
+#include "drivers/can/brake_stand_codec.h"
 #include "drivers/common/hil_snapshot.h"
 #include "rt/loop/spsc_ring.h"
 
@@ -38,6 +40,16 @@ struct PublisherOptions {
   int fifo_priority{0};
 };
 
+/// The next send time of a periodic frame sent now (at `now_ns`, due at `due_ns`): one
+/// period after the due time, on its grid; after a stall that left it behind, one period
+/// after now (the missed frames are not sent in a burst).
+std::int64_t NextSendNs(std::int64_t due_ns, std::int64_t now_ns, std::int64_t period_ns);
+
+/// What the stand's gauges and status frames show for a valve snapshot (pressures kPa gauge ->
+/// psig, speed m/s -> mph, flow kg/s -> scfm, out of the pipe reads 0; counter 0).
+drivers::can::Gauges GaugesFromValve(const drivers::ValveSnapshot& v);
+drivers::can::EmulatorStatus StatusFromValve(const drivers::ValveSnapshot& v);
+
 /// The non-real-time side: drains the loop's rings and publishes them over LCM at the
 /// configured per-channel rates (the motion channel at the cars' rate), sends the gauge
 /// (with the locomotive speed, m/s to mph here) and status frames back to the stand, and
@@ -50,6 +62,11 @@ class PublisherThread {
     SpscRing<drivers::TrainSnapshot>* train{nullptr};
     SpscRing<drivers::CommandEvent>* command{nullptr};
     SpscRing<drivers::LoopStats>* stats{nullptr};
+  };
+  /// Items taken from each ring (so pushed = received after StopAndFlush, and a push the
+  /// loop attempted was either received or counted in the ring's drops()).
+  struct Received {
+    std::int64_t valve{0}, train{0}, command{0}, stats{0};
   };
 
   /// `lcm` and `can_tx` may be null (no LCM / no CAN back to the stand).
@@ -69,6 +86,12 @@ class PublisherThread {
   std::int64_t messages_published() const { return published_.load(); }
   /// The last statistics received. Read it only after StopAndFlush() (the thread is joined).
   const drivers::LoopStats& last_stats() const { return stats_; }
+  /// Read only after StopAndFlush().
+  const Received& received() const { return received_; }
+
+  /// Tests only, before Start(): called on this thread before every LCM publish, where a
+  /// publish blocked on its socket would hold the thread (a hook that sleeps stalls it).
+  void set_before_publish_hook(std::function<void()> hook) { before_publish_ = std::move(hook); }
 
  private:
   void Main();
@@ -84,6 +107,7 @@ class PublisherThread {
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<std::int64_t> lcm_errors_{0}, can_tx_errors_{0}, gauge_frames_{0}, published_{0};
+  std::function<void()> before_publish_;
 
   // Owned by the thread.
   drivers::ValveSnapshot valve_{};
@@ -91,6 +115,7 @@ class PublisherThread {
   drivers::TrainSnapshot train_{};
   drivers::LoopStats stats_{};
   bool have_stats_{false};
+  Received received_{};
   // Channel schedules in model time (steps), CAN and printing in wall time.
   double next_valve_t_{0.0}, next_cars_t_{0.0}, next_pipe_t_{0.0};
   std::int64_t next_gauges_ns_{0}, next_status_ns_{0}, next_print_ns_{0};

@@ -70,6 +70,12 @@ std::int64_t EpochOffsetNs() {
   return ns(real) - ns(mono);
 }
 
+// drivers::can::LinkState as the status line names it.
+const char* LinkStateName(std::uint8_t state) {
+  static const char* const kNames[] = {"up", "DOWN", "BUS-OFF", "ERROR-PASSIVE"};
+  return state < 4 ? kNames[state] : "?";
+}
+
 void PrintSummary(std::FILE* out, const drivers::LoopStats& s, const HilLoop& loop,
                   const PublisherThread& pub) {
   std::fprintf(out,
@@ -95,12 +101,13 @@ void PrintSummary(std::FILE* out, const drivers::LoopStats& s, const HilLoop& lo
       out,
       "  CAN: %lld frames, %lld commands accepted; rejected: crc %lld, counter %lld, "
       "length %lld, range %lld; other IDs %lld, error frames %lld, link-down events "
-      "%lld, bus-off %lld\n",
+      "%lld, bus-off %lld; link %s at exit\n",
       static_cast<long long>(s.can_frames), static_cast<long long>(s.can_accepted),
       static_cast<long long>(s.can_rejected_crc), static_cast<long long>(s.can_rejected_counter),
       static_cast<long long>(s.can_rejected_length), static_cast<long long>(s.can_rejected_range),
       static_cast<long long>(s.can_other_ids), static_cast<long long>(s.can_error_frames),
-      static_cast<long long>(s.can_link_down_events), static_cast<long long>(s.can_bus_off_events));
+      static_cast<long long>(s.can_link_down_events), static_cast<long long>(s.can_bus_off_events),
+      LinkStateName(s.can_link_state));
   std::fprintf(out,
                "  stand timeouts %lld, penalties %lld; published %lld LCM messages (%lld "
                "errors), %lld gauge frames (%lld CAN TX errors), ring drops %lld\n",
@@ -109,6 +116,15 @@ void PrintSummary(std::FILE* out, const drivers::LoopStats& s, const HilLoop& lo
                static_cast<long long>(pub.lcm_errors()),
                static_cast<long long>(pub.gauge_frames_sent()),
                static_cast<long long>(pub.can_tx_errors()), static_cast<long long>(s.ring_drops));
+  if (loop.model_fault() != ModelFault::kNone) {
+    std::fprintf(out,
+                 "  MODEL FAULT: %s at model step %lld (t = %.3f s); emergency applied from then "
+                 "to the end (%lld fail-safe resets)\n",
+                 ModelFaultName(loop.model_fault()),
+                 static_cast<long long>(loop.model_fault_step()),
+                 static_cast<double>(loop.model_fault_step()) * loop.system().step_s(),
+                 static_cast<long long>(loop.model_fault_resets()));
+  }
 }
 
 bool WriteStatsJson(const std::string& path, const drivers::LoopStats& s, const HilLoop& loop,
@@ -141,8 +157,14 @@ bool WriteStatsJson(const std::string& path, const drivers::LoopStats& s, const 
     << ", \"can_rejected_range\": " << s.can_rejected_range
     << ", \"can_other_ids\": " << s.can_other_ids
     << ", \"can_link_down_events\": " << s.can_link_down_events << ",\n";
+  f << "  \"can_error_frames\": " << s.can_error_frames
+    << ", \"can_bus_off_events\": " << s.can_bus_off_events
+    << ", \"can_link_state\": " << static_cast<int>(s.can_link_state) << ",\n";
   f << "  \"stand_timeouts\": " << s.stand_timeouts << ", \"penalties\": " << s.penalties
     << ", \"ring_drops\": " << s.ring_drops << ",\n";
+  f << "  \"model_fault\": " << (s.model_fault ? "true" : "false")
+    << ", \"model_fault_step\": " << s.model_fault_step
+    << ", \"model_fault_source\": " << static_cast<int>(s.model_fault_source) << ",\n";
   f << "  \"cpu_hist_bin_s\": " << s.cpu_hist_bin_s << ",\n  \"cpu_hist\": [";
   for (std::size_t i = 0; i < s.cpu_hist.size(); ++i) f << (i ? "," : "") << s.cpu_hist[i];
   f << "]\n}\n";
@@ -259,6 +281,7 @@ int RunHil(const RunOptions& o) {
   loop_options.period_ns = std::llround(o.period_ms * 1e6);
   loop_options.budget_ns = std::llround(o.budget_us * 1e3);
   loop_options.max_catchup = o.max_catchup;
+  loop_options.stop = &g_stop;  // a signal also ends a catch-up after the current tick
   {
     // Train snapshots at the finest grid both train channels need (cars 50 Hz, pipe 20 Hz at
     // 1 ms: every 10 ticks).
@@ -373,10 +396,13 @@ int RunHil(const RunOptions& o) {
       !WriteStatsJson(o.stats_json, final_stats, loop, train.name, system->num_cars(), rt)) {
     std::fprintf(stderr, "brake-hil: error: cannot write %s\n", o.stats_json.c_str());
   }
-  if (loop.error() != LoopError::kNone) {
-    std::fprintf(stderr, "brake-hil: error: %s at model step %lld (t = %.3f s); the loop stopped\n",
-                 LoopErrorName(loop.error()), static_cast<long long>(loop.error_step()),
-                 static_cast<double>(loop.error_step()) * step_s);
+  if (loop.model_fault() != ModelFault::kNone) {
+    std::fprintf(stderr,
+                 "brake-hil: error: %s at model step %lld (t = %.3f s); the loop applied "
+                 "emergency and ran to its end\n",
+                 ModelFaultName(loop.model_fault()),
+                 static_cast<long long>(loop.model_fault_step()),
+                 static_cast<double>(loop.model_fault_step()) * step_s);
     return kRunExitModelFailure;
   }
   return kRunExitOk;

@@ -173,7 +173,7 @@ void BM_HilLoopTick(benchmark::State& state) {
     }
   }
   benchmark::DoNotOptimize(popped);
-  if (!ok || loop.error() != rt::LoopError::kNone) {
+  if (!ok || loop.model_fault() != rt::ModelFault::kNone) {
     state.SkipWithError("the model produced a non-finite state while timing");
     return;
   }

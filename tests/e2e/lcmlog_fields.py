@@ -24,7 +24,7 @@ VALVE = [
     ("relay_state", "b"), ("cutoff_open", "b"), ("flow_kg_s", "d"), ("loco_bc_kpag", "d"),
     ("penalty_active", "b"), ("stand_timeout", "b"), ("deadline_fault", "b"),
     ("emergency", "b"), ("speed_mps", "d"), ("throttle_notch", "b"),
-    ("dynamic_brake_notch", "b"),
+    ("dynamic_brake_notch", "b"), ("model_fault", "b"), ("model_fault_step", "q"),
 ]
 COMMAND = [
     ("utime", "q"), ("frame_utime", "q"), ("step", "q"), ("counter", "b"), ("handle", "b"),
@@ -45,6 +45,7 @@ STATS_TAIL = [
     ("can_other_ids", "q"), ("can_error_frames", "q"), ("can_link_down_events", "q"),
     ("can_bus_off_events", "q"), ("can_link_state", "b"), ("stand_timeouts", "q"),
     ("penalties", "q"), ("ring_drops", "q"), ("lcm_publish_errors", "q"), ("can_tx_errors", "q"),
+    ("model_fault", "b"), ("model_fault_step", "q"), ("model_fault_source", "b"),
 ]
 # train_motion_t: this head, num_vehicles (int32), the four per-vehicle arrays (doubles),
 # num_couplers (int32), coupler_force_kn, train_speed_mps.

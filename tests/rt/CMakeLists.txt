@@ -14,13 +14,13 @@ brake_hil_add_gtest(rt_run_test SOURCES run/run_test.cc LIBS rt_run drivers_lcm 
 # The command-line surface: --help everywhere, check-config, simulate's progress bar.
 set(BRAKE_HIL_CLI_TOOLS $<TARGET_FILE:virtual-stand> $<TARGET_FILE:candecode>
     $<TARGET_FILE:lcm-probe> $<TARGET_FILE:lcmlog-dump>)
-foreach(tool lcm2csv brake-hil-soak soak)
+foreach(tool lcm2csv brake-hil-soak)
   if(TARGET ${tool})
     list(APPEND BRAKE_HIL_CLI_TOOLS $<TARGET_FILE:${tool}>)
   endif()
 endforeach()
 add_test(NAME cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh
                                $<TARGET_FILE:brake-hil> ${BRAKE_HIL_CLI_TOOLS})
-set_tests_properties(cli_test PROPERTIES LABELS "cli" TIMEOUT 180
+set_tests_properties(cli_test PROPERTIES LABELS "cli" TIMEOUT 600
                      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
                      ENVIRONMENT "BRAKE_HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

@@ -34,7 +34,7 @@ check_help() {  # NAME CMD...
 check_help "brake-hil" "$hil"
 for sub in simulate run check-config; do check_help "brake-hil $sub" "$hil" "$sub"; done
 for bin in "$@"; do check_help "$(basename "$bin")" "$bin"; done
-for script in "$src"/tools/*; do
+for script in "$src"/tools/* "$src"/tools/plot/plot; do
   [ -f "$script" ] && [ -x "$script" ] || continue
   head -c 2 "$script" | grep -q '#!' || continue
   check_help "tools/$(basename "$script")" "$script"
@@ -110,14 +110,15 @@ if command -v script >/dev/null; then
 else
   fail "script(1) (util-linux) is missing: cannot give simulate a terminal"
 fi
-"$hil" simulate --scenario "$scen" --out "$tmp/pipe.csv" >"$tmp/pipe.out" 2>"$tmp/pipe.err"; rc=$?
-if [ $rc -eq 0 ] && ! grep -q $'\r' "$tmp/pipe.out" "$tmp/pipe.err"; then
-  pass "piped simulate prints no progress bar"
+"$hil" simulate --no-train --scenario "$scen" --out "$tmp/pipe.csv" >"$tmp/pipe.out" 2>"$tmp/pipe.err"; rc=$?
+if [ $rc -eq 0 ] && ! grep -q $'\r' "$tmp/pipe.out" "$tmp/pipe.err" && grep -q '^simulated ' "$tmp/pipe.out"; then
+  pass "piped simulate prints its summary and no progress bar"
 else
-  fail "piped simulate: exit $rc, carriage returns in its output"
+  fail "piped simulate: exit $rc, or carriage returns in its output"
 fi
-cmp -s "$tmp/pipe.csv" "$tmp/tty.csv" && pass "the CSV is the same with and without the bar" ||
-  fail "the CSV differs between the terminal and the piped run"
+# The bar goes to stderr only: the terminal run's CSV is the same as a piped run's.
+cmp -s "$tmp/pipe.csv" "$tmp/np.csv" && pass "the CSV does not depend on the terminal" ||
+  fail "the --no-train CSV differs between the terminal and the piped run"
 
 [ $failures -eq 0 ] || { echo "$failures check(s) failed"; exit 1; }
 echo "all checks passed"

@@ -461,6 +461,7 @@ TEST(Status, LayoutAndRoundTrip) {
   EXPECT_FALSE(d.stand_timeout);
   EXPECT_FALSE(d.deadline_fault);
   EXPECT_TRUE(d.emergency);
+  EXPECT_FALSE(d.model_fault);
   EXPECT_EQ(d.counter, 12);
 
   s = EmulatorStatus{};
@@ -471,6 +472,17 @@ TEST(Status, LayoutAndRoundTrip) {
   EXPECT_EQ(f.data[0], 0);
   EXPECT_EQ(f.data[1], 0);
   EXPECT_EQ(f.data[2], 0x06);
+
+  // A model fault is bit 4 of byte 2 (the emulator applies emergency with it).
+  s = EmulatorStatus{};
+  s.model_fault = true;
+  s.emergency = true;
+  EncodeStatus(s, kDefaultStatusId, &f);
+  EXPECT_EQ(f.data[2], 0x18);
+  ASSERT_EQ(DecodeStatus(f, kDefaultStatusId, &d), RejectReason::kNone);
+  EXPECT_TRUE(d.model_fault);
+  EXPECT_TRUE(d.emergency);
+  EXPECT_FALSE(d.penalty_active);
 }
 
 TEST(Status, Rejects) {
@@ -486,7 +498,7 @@ TEST(Status, Rejects) {
   f = good;
   f.data[0] = 1;
   EXPECT_EQ(DecodeStatus(f, kDefaultStatusId, &d), RejectReason::kBadCrc);
-  for (const auto& [byte, value] : {std::pair{2, 0x10}, {3, 1}, {4, 1}, {5, 1}, {6, 0x20}}) {
+  for (const auto& [byte, value] : {std::pair{2, 0x20}, {3, 1}, {4, 1}, {5, 1}, {6, 0x20}}) {
     f = good;
     f.data[byte] = static_cast<std::uint8_t>(value);
     f.data[7] = Crc8J1850(f.data, 7);

@@ -21,3 +21,8 @@ if(TARGET lcm-probe AND TARGET lcm-test-publisher AND TARGET lcmlog-dump)
                    $<TARGET_FILE:lcmlog-dump>)
   set_tests_properties(lcm_tools_test PROPERTIES LABELS "drivers;lcm;tools" TIMEOUT 60)
 endif()
+
+# Java: every published type decoded with LCM's Java library over udpm:// (java/).
+if(TARGET lcm_types_jar)
+  add_subdirectory(java)
+endif()

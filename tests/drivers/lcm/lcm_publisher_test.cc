@@ -114,9 +114,13 @@ TEST(LcmPublisherTest, ValveRoundTripsEveryField) {
   v.stand_timeout = false;
   v.deadline_fault = true;
   v.emergency = false;
+  v.model_fault = false;
+  v.model_fault_step = -1;
   ASSERT_TRUE(publisher->PublishValve(v));
   v.step = 43;  // a second message must arrive as a separate, newer message
   v.emergency = true;
+  v.model_fault = true;
+  v.model_fault_step = 42;
   ASSERT_TRUE(publisher->PublishValve(v));
   Drain(publisher->lcm());
 
@@ -147,8 +151,12 @@ TEST(LcmPublisherTest, ValveRoundTripsEveryField) {
   EXPECT_EQ(m.speed_mps, -3.0625);
   EXPECT_EQ(m.throttle_notch, 0);
   EXPECT_EQ(m.dynamic_brake_notch, 7);
+  EXPECT_FALSE(m.model_fault);
+  EXPECT_EQ(m.model_fault_step, -1);
   EXPECT_EQ(inbox.messages[1].step, 43);
   EXPECT_TRUE(inbox.messages[1].emergency);
+  EXPECT_TRUE(inbox.messages[1].model_fault);
+  EXPECT_EQ(inbox.messages[1].model_fault_step, 42);
   EXPECT_EQ(publisher->published(), 2);
   EXPECT_EQ(publisher->publish_errors(), 0);
 }
@@ -309,6 +317,9 @@ TEST(LcmPublisherTest, StatsRoundTripEveryFieldWithHistogram) {
   s.ring_drops = 12;
   s.lcm_publish_errors = 13;
   s.can_tx_errors = 14;
+  s.model_fault = true;
+  s.model_fault_step = 123'456;
+  s.model_fault_source = 2;
   ASSERT_TRUE(publisher->PublishStats(s));
   Drain(publisher->lcm());
 
@@ -352,6 +363,9 @@ TEST(LcmPublisherTest, StatsRoundTripEveryFieldWithHistogram) {
   EXPECT_EQ(m.ring_drops, s.ring_drops);
   EXPECT_EQ(m.lcm_publish_errors, s.lcm_publish_errors);
   EXPECT_EQ(m.can_tx_errors, s.can_tx_errors);
+  EXPECT_TRUE(m.model_fault);
+  EXPECT_EQ(m.model_fault_step, s.model_fault_step);
+  EXPECT_EQ(m.model_fault_source, brake_hil::loop_stats_t::MODEL_FAULT_TRAIN_DYNAMICS);
 }
 
 TEST(LcmPublisherTest, CommandRoundTripsEveryField) {

@@ -6,7 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <charconv>
 #include <chrono>
@@ -29,6 +31,7 @@
 #include "models/loco_brake/loco_brake.h"
 #include "models/train/track.h"
 #include "models/train/train_dynamics.h"
+#include "rt/run/publisher_thread.h"
 #include "rt/sim/simulate.h"
 #include "tests/test_utilities/fixtures.h"
 #include "tests/test_utilities/malloc_counter.h"
@@ -169,7 +172,7 @@ TEST(HilLoopTest, TenThousandTicksAllocateNothing) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_TRUE(all_ok);
-  EXPECT_EQ(rig.loop.error(), LoopError::kNone);
+  EXPECT_EQ(rig.loop.model_fault(), ModelFault::kNone);
   EXPECT_EQ(rig.loop.ticks(), 10000);
   EXPECT_EQ(rig.system.step_count(), 10000);
   // 500 frames (0, 20, ..., 9980 ms); the first only sets the alive-counter reference.
@@ -467,7 +470,7 @@ TEST(HilLoopTest, MaxTicksStopsExactlyEvenInTheMiddleOfACatchUp) {
   EXPECT_EQ(rig.loop.ticks(), 7);
   EXPECT_EQ(rig.system.step_count(), 7);
   EXPECT_TRUE(rig.loop.done());
-  ASSERT_TRUE(rig.loop.RunOnce());  // nothing more runs
+  EXPECT_FALSE(rig.loop.RunOnce());  // nothing more runs
   EXPECT_EQ(rig.loop.ticks(), 7);
 }
 
@@ -763,16 +766,378 @@ TEST(HilLoopTest, ConstructionChecks) {
   EXPECT_THROW(HilLoop(&sys, &src, &clock, &sup, {}, opt), std::invalid_argument);
 }
 
-TEST(HilLoopTest, NonFiniteModelStateStopsTheLoopWithAnError) {
-  Rig rig({});
-  rig.system.mutable_state()[3] = std::numeric_limits<double>::quiet_NaN();
+// ---- Issue 5: model faults (a non-finite state) latch, apply emergency and keep running. ----
+
+// Every double of a valve snapshot is finite.
+bool AllFinite(const drivers::ValveSnapshot& v) {
+  for (double x :
+       {v.t_s, v.service_fraction, v.independent_fraction, v.er_kpag, v.mr_kpag, v.bp_head_kpag,
+        v.p13_kpag, v.er_target_kpag, v.flow_kg_s, v.loco_bc_kpag, v.speed_mps}) {
+    if (!std::isfinite(x)) return false;
+  }
+  return true;
+}
+bool AllFinite(const std::vector<double>& v) {
+  return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+bool AllFinite(const drivers::TrainSnapshot& t) {
+  return std::isfinite(t.t_s) && std::isfinite(t.train_speed_mps) && AllFinite(t.node_x_m) &&
+         AllFinite(t.bp_kpag) && AllFinite(t.flow_kg_s) && AllFinite(t.car_bp_kpag) &&
+         AllFinite(t.car_aux_kpag) && AllFinite(t.car_er_kpag) && AllFinite(t.car_bc_kpag) &&
+         AllFinite(t.veh_s_m) && AllFinite(t.veh_v_mps) && AllFinite(t.veh_a_mps2) &&
+         AllFinite(t.veh_brake_force_n) && AllFinite(t.coupler_force_n);
+}
+
+// The ModelFault bit (and Emergency) of the EMULATOR_STATUS frame the publisher would send for
+// this snapshot, through the codec.
+can::EmulatorStatus StatusOnTheWire(const drivers::ValveSnapshot& v) {
+  CanFrame f;
+  can::EncodeStatus(StatusFromValve(v), can::kDefaultStatusId, &f);
+  can::EmulatorStatus d;
+  d.model_fault = !v.model_fault;  // so that a failed decode cannot pass
+  if (can::DecodeStatus(f, can::kDefaultStatusId, &d) != can::RejectReason::kNone)
+    d.model_fault = !v.model_fault;
+  return d;
+}
+
+// What the consumer side saw of one post-fault train snapshot (kept without copying vectors,
+// so that nothing allocates while the allocation counter runs).
+struct TrainSummary {
+  std::int64_t step{0};
+  bool finite{false};
+  double max_abs_bp_kpag{0.0};   // over every pipe node
+  double max_bc_error_kpa{0.0};  // |cylinder - emergency equalisation| over every car
+  double min_bc_kpag{0.0}, max_bc_kpag{0.0};
+  bool all_emergency{false};
+};
+
+struct InjectCase {
+  const char* name;
+  double value;
+  bool into_pipe;  // a pipe node's pressure, else a car's auxiliary reservoir
+};
+
+class AirBrakeFaultTest : public ::testing::TestWithParam<InjectCase> {};
+
+// A NaN (or an infinity) forced into the air brake state in the middle of a full service: the
+// fault latches at that step, the loop vents the pipe and applies emergency, reports it on
+// every channel, and keeps ticking on its grid, allocation-free, never publishing a
+// non-finite value, until the end (the stand's release afterwards changes nothing).
+TEST_P(AirBrakeFaultTest, LatchesAppliesEmergencyAndKeepsTicking) {
+  constexpr int kFaultStep = 3000, kTicks = 8000;
+  Rig rig(Frames(0, kTicks, 0, [](double t_ms) -> Handle {
+    if (t_ms < 1000 || t_ms >= 5000) return {can::kHandleRelease, 0.0};
+    return {can::kHandleFullService, 0.0};
+  }));
+  const std::int64_t p = rig.options.period_ns;
+  const int n = rig.system.num_nodes();
+  std::vector<drivers::ValveSnapshot> valves;
+  valves.reserve(kTicks);
+  std::vector<TrainSummary> trains;
+  trains.reserve(kTicks);
+  std::vector<std::array<std::int64_t, 4>> stats;  // step, model_fault, fault step, source
+  stats.reserve(16);
+  struct Wakeup {
+    std::int64_t ticks, next_tick_ns, sleep_target_ns;
+  };
+  std::vector<Wakeup> wakeups;
+  wakeups.reserve(kTicks);
+  const auto drain = [&] {
+    while (const drivers::ValveSnapshot* v = rig.valve.TryFront()) {
+      valves.push_back(*v);
+      rig.valve.Pop();
+    }
+    while (const drivers::TrainSnapshot* t = rig.train.TryFront()) {
+      TrainSummary ts;
+      ts.step = t->step;
+      ts.finite = AllFinite(*t);
+      ts.min_bc_kpag = 1e300;
+      ts.all_emergency = true;
+      for (double bp : t->bp_kpag) ts.max_abs_bp_kpag = std::max(ts.max_abs_bp_kpag, std::abs(bp));
+      for (int c = 0; c < rig.system.num_cars(); ++c) {
+        const double eq = models::PaAbsToKpag(rig.system.EmergencyEqualisationPa(c));
+        ts.max_bc_error_kpa = std::max(ts.max_bc_error_kpa, std::abs(t->car_bc_kpag[c] - eq));
+        ts.min_bc_kpag = std::min(ts.min_bc_kpag, t->car_bc_kpag[c]);
+        ts.max_bc_kpag = std::max(ts.max_bc_kpag, t->car_bc_kpag[c]);
+        ts.all_emergency = ts.all_emergency &&
+                           t->car_mode[c] == static_cast<std::uint8_t>(models::CcuMode::kEmergency);
+      }
+      trains.push_back(ts);
+      rig.train.Pop();
+    }
+    while (const drivers::LoopStats* s = rig.stats.TryFront()) {
+      stats.push_back({s->ticks, s->model_fault, s->model_fault_step, s->model_fault_source});
+      rig.stats.Pop();
+    }
+    while (rig.commands.TryFront() != nullptr) rig.commands.Pop();
+  };
+
+  rig.loop.Start();
+  for (int i = 0; i < kFaultStep; ++i) {
+    ASSERT_TRUE(rig.loop.RunOnce());
+    drain();
+  }
+  ASSERT_EQ(rig.loop.model_fault(), ModelFault::kNone);
+  ASSERT_EQ(rig.system.step_count(), kFaultStep);
+  // The brakes are applying when the state is corrupted (full service since 1 s: the first
+  // car's cylinder is filling, 42 kPa gauge).
+  ASSERT_GT(rig.system.car_state(0).bc_pa - rig.system.ccu(0).params().atmosphere_pa, 20e3);
+  const int index = GetParam().into_pipe ? n / 2 : 2 * n + 1 + 5 * 49;  // node 51 / car 50 aux
+  rig.system.mutable_state()[index] = GetParam().value;
+
+  std::int64_t allocations = -1;
+  {
+    test::MallocCounter counter;
+    for (int i = kFaultStep; i < kTicks; ++i) {
+      const bool ran = rig.loop.RunOnce();
+      wakeups.push_back(
+          {ran ? rig.loop.ticks() : -1, rig.loop.next_tick_ns(), rig.clock.last_sleep_target_ns()});
+      drain();
+    }
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0);
+
+  // Latched at the step that produced the non-finite state; the fail-safe state is an
+  // equilibrium of the model with the handle in emergency, so it never had to be reset again.
+  EXPECT_EQ(rig.loop.model_fault(), ModelFault::kAirBrake);
+  EXPECT_EQ(rig.loop.model_fault_step(), kFaultStep);
+  EXPECT_EQ(rig.loop.model_fault_resets(), 1);
+  EXPECT_STRNE(ModelFaultName(rig.loop.model_fault()), "none");
+  // Every tick ran, one per wakeup, on the grid: tick k due at start + k periods.
+  EXPECT_EQ(rig.loop.ticks(), kTicks);
+  EXPECT_EQ(rig.system.step_count(), kTicks);
+  for (std::size_t i = 0; i < wakeups.size(); ++i) {
+    const std::int64_t ticks = kFaultStep + static_cast<std::int64_t>(i) + 1;
+    ASSERT_EQ(wakeups[i].ticks, ticks) << i;
+    ASSERT_EQ(wakeups[i].next_tick_ns, kStartNs + ticks * p) << i;
+    ASSERT_EQ(wakeups[i].sleep_target_ns, kStartNs + (ticks - 1) * p) << i;
+  }
+  EXPECT_EQ(rig.loop.catchup_ticks(), 0);
+  EXPECT_EQ(rig.loop.resyncs(), 0);
+  EXPECT_EQ(rig.valve.drops() + rig.train.drops() + rig.commands.drops() + rig.stats.drops(), 0u);
+
+  // Valve snapshots (one per tick, step k + 1 after tick k): the flag from step 3001 on, the
+  // handle in emergency whatever the stand says (it commands release from 5 s), power off.
+  ASSERT_EQ(valves.size(), static_cast<std::size_t>(kTicks));
+  int fault_snapshots = 0;
+  double max_abs_bp_after = 0.0;
+  for (const drivers::ValveSnapshot& v : valves) {
+    ASSERT_TRUE(AllFinite(v)) << "step " << v.step;
+    const bool after = v.step > kFaultStep;
+    ASSERT_EQ(v.model_fault, after) << "step " << v.step;
+    ASSERT_EQ(v.model_fault_step, after ? kFaultStep : -1) << "step " << v.step;
+    const can::EmulatorStatus wire = StatusOnTheWire(v);
+    ASSERT_EQ(wire.model_fault, after) << "step " << v.step;
+    if (!after) continue;
+    ++fault_snapshots;
+    ASSERT_EQ(v.handle, static_cast<std::uint8_t>(HandlePosition::kEmergency)) << v.step;
+    ASSERT_TRUE(v.emergency) << v.step;
+    ASSERT_TRUE(wire.emergency) << v.step;
+    ASSERT_EQ(v.throttle_notch, 0);
+    ASSERT_EQ(v.dynamic_brake_notch, 0);
+    max_abs_bp_after = std::max(max_abs_bp_after, std::abs(v.bp_head_kpag));
+    if (v.step > 5100) {
+      ASSERT_EQ(v.stand_handle, can::kHandleRelease) << v.step;
+    }
+  }
+  EXPECT_EQ(fault_snapshots, kTicks - kFaultStep);
+  // The pipe is at atmosphere from the first snapshot after the fault: the fail-safe state
+  // vents it at once and nothing moves air afterwards, so only rounding is allowed (1 mPa).
+  EXPECT_LE(max_abs_bp_after, 1e-6);
+
+  // Train snapshots (every 20 ticks): finite always; after the fault every node at
+  // atmosphere, every car in emergency with its cylinder at its emergency equalisation
+  // pressure, which for freight-100 is the validated emergency cylinder pressure, 74-77 psig
+  // (README, physics validation).
+  int fault_trains = 0;
+  for (const TrainSummary& t : trains) {
+    ASSERT_TRUE(t.finite) << "step " << t.step;
+    if (t.step <= kFaultStep) continue;
+    ++fault_trains;
+    ASSERT_LE(t.max_abs_bp_kpag, 1e-6) << t.step;
+    ASSERT_LE(t.max_bc_error_kpa, 1e-6) << t.step;
+    ASSERT_TRUE(t.all_emergency) << t.step;
+    ASSERT_GE(t.min_bc_kpag, models::PsiToPa(74.0) * 1e-3) << t.step;
+    ASSERT_LE(t.max_bc_kpag, models::PsiToPa(77.0) * 1e-3) << t.step;
+  }
+  EXPECT_EQ(fault_trains, (kTicks - kFaultStep) / 20);
+
+  // Statistics (every second): the fault from the first one after it, with step and source.
+  ASSERT_EQ(stats.size(), static_cast<std::size_t>(kTicks / 1000));
+  for (const auto& s : stats) {
+    const bool after = s[0] > kFaultStep;
+    EXPECT_EQ(s[1], after ? 1 : 0) << s[0];
+    EXPECT_EQ(s[2], after ? kFaultStep : -1) << s[0];
+    EXPECT_EQ(s[3], after ? static_cast<std::int64_t>(ModelFault::kAirBrake) : 0) << s[0];
+  }
+  drivers::LoopStats final_stats;
+  HilLoop::InitLoopStats(rig.options, &final_stats);
+  rig.loop.FillFinalStats(0, &final_stats);
+  EXPECT_TRUE(final_stats.model_fault);
+  EXPECT_EQ(final_stats.model_fault_step, kFaultStep);
+  std::printf(
+      "%s: fault at step %lld, %d snapshots after it, max |BP head| %.3g kPa, cylinders "
+      "%.2f..%.2f psig (emergency equalisation)\n",
+      GetParam().name, static_cast<long long>(rig.loop.model_fault_step()), fault_snapshots,
+      max_abs_bp_after, models::PaToPsi(trains.back().min_bc_kpag * 1e3),
+      models::PaToPsi(trains.back().max_bc_kpag * 1e3));
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Injections, AirBrakeFaultTest,
+    ::testing::Values(InjectCase{"NaN_in_pipe", std::numeric_limits<double>::quiet_NaN(), true},
+                      InjectCase{"PlusInf_in_car_aux", std::numeric_limits<double>::infinity(),
+                                 false}),
+    [](const ::testing::TestParamInfo<InjectCase>& p) { return std::string(p.param.name); });
+
+// The fail-safe cylinder pressure is what a physical emergency of the charged train reaches:
+// freight-100 from release to emergency, 30 s (the rear car trips about 7 s after the handle
+// and its cylinder fills in about 2 s). Before a car trips, air moves between its reservoirs
+// and the pipe through the charging chokes (back into the falling pipe, or in from a pressure
+// wave), so the two differ a little; they must agree within what the stand's gauge resolves
+// (0.1 psi per bit on EMULATOR_GAUGES).
+TEST(HilLoopTest, FailSafeCylindersAreThoseOfAPhysicalEmergency) {
+  models::AirBrakeSystem sys(test::Freight100().air_brake);
+  sys.SetCharged();
+  models::HandleCommand h;
+  h.position = HandlePosition::kEmergency;
+  sys.set_handle(h);
+  for (int i = 0; i < 30000; ++i) ASSERT_EQ(sys.Step(), models::StepStatus::kOk);
+  double below = 0.0, above = 0.0;
+  for (int c = 0; c < sys.num_cars(); ++c) {
+    const double diff = sys.car_state(c).bc_pa - sys.EmergencyEqualisationPa(c);
+    ASSERT_EQ(sys.car_discrete(c).mode, models::CcuMode::kEmergency) << c;
+    EXPECT_LE(std::abs(diff), models::PsiToPa(can::kPsiPerBit)) << c;
+    below = std::min(below, diff);
+    above = std::max(above, diff);
+  }
+  std::printf("physical emergency after 30 s vs fail-safe %.3f psig (car 1): %.1f..%+.1f Pa\n",
+              models::PaAbsToPsig(sys.EmergencyEqualisationPa(0)), below, above);
+  // The fail-safe state is an equilibrium with the handle in emergency: one step moves nothing.
+  sys.SetFailSafeEmergency();
+  // (Rounding only: 1e-12 in SI units, Pa, Pa m/s and kg, against states of ~1e5 Pa.)
+  const Eigen::VectorXd before = sys.state();
+  ASSERT_EQ(sys.Step(), models::StepStatus::kOk);
+  EXPECT_LE((sys.state() - before).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(sys.step_count(), 30001);  // model time goes on
+}
+
+// The train's motion becomes non-finite at 40 mph: the train is put at rest where the
+// locomotive was, the fault latches, and the (healthy) air brake goes to emergency from the
+// next step exactly as a reference system given the emergency handle at that step: its pipe
+// vents and every car applies in emergency.
+TEST(HilLoopTest, TrainDynamicsFaultStopsTheTrainAndTheAirBrakeVents) {
+  constexpr int kFaultStep = 2000, kTicks = 12000;
+  Rig rig(Frames(0, kTicks, 0, [](double) { return Handle{can::kHandleRelease, 0.0}; }));
+  rig.AttachTrain(17.8816);
+  models::AirBrakeSystem reference(test::Freight100().air_brake);
+  reference.SetCharged();
+  std::vector<drivers::ValveSnapshot> valves;
+  valves.reserve(kTicks);
+  std::vector<double> ref_bp_kpag;  // reference head pressure after step k + 1
+  ref_bp_kpag.reserve(kTicks);
+  double max_speed_after = 0.0;
+  bool train_finite = true;
+  const auto drain = [&] {
+    while (const drivers::ValveSnapshot* v = rig.valve.TryFront()) {
+      valves.push_back(*v);
+      rig.valve.Pop();
+    }
+    while (const drivers::TrainSnapshot* t = rig.train.TryFront()) {
+      train_finite = train_finite && AllFinite(*t);
+      if (t->step > kFaultStep) {
+        for (double v : t->veh_v_mps) max_speed_after = std::max(max_speed_after, std::abs(v));
+      }
+      rig.train.Pop();
+    }
+    while (rig.commands.TryFront() != nullptr) rig.commands.Pop();
+    while (rig.stats.TryFront() != nullptr) rig.stats.Pop();
+  };
+  const auto step_reference = [&](std::int64_t k) {
+    models::HandleCommand h;  // release up to and including the fault step
+    if (k > kFaultStep) h.position = HandlePosition::kEmergency;
+    reference.set_handle(h);
+    EXPECT_EQ(reference.Step(), models::StepStatus::kOk);
+    ref_bp_kpag.push_back(models::PaAbsToKpag(reference.bp_head_pa()));
+  };
+  rig.loop.Start();
+  for (int i = 0; i < kFaultStep; ++i) {
+    ASSERT_TRUE(rig.loop.RunOnce());
+    step_reference(i);
+    drain();
+  }
+  ASSERT_GT(rig.dynamics->v_mps(0), 17.0);  // still near 40 mph
+  const double head_s_m = rig.dynamics->s_m(0);
+  rig.dynamics->SetMotion(10, std::numeric_limits<double>::quiet_NaN(), rig.dynamics->v_mps(10));
+  std::int64_t allocations = -1;
+  {
+    test::MallocCounter counter;
+    for (int i = kFaultStep; i < kTicks; ++i) {
+      (void)rig.loop.RunOnce();
+      drain();
+    }
+    allocations = counter.count();
+  }
+  for (int i = kFaultStep; i < kTicks; ++i) step_reference(i);
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(rig.loop.model_fault(), ModelFault::kTrainDynamics);
+  EXPECT_EQ(rig.loop.model_fault_step(), kFaultStep);
+  EXPECT_EQ(rig.loop.model_fault_resets(), 1);
+  EXPECT_EQ(rig.loop.ticks(), kTicks);
+  EXPECT_TRUE(train_finite);
+  // At rest where the locomotive was, and it stays there (level track, brakes applying).
+  EXPECT_EQ(max_speed_after, 0.0);
+  EXPECT_EQ(rig.dynamics->s_m(0), head_s_m);
+
+  ASSERT_EQ(valves.size(), static_cast<std::size_t>(kTicks));
+  std::int64_t below_1psig_step = -1;
+  for (std::size_t i = 0; i < valves.size(); ++i) {
+    const drivers::ValveSnapshot& v = valves[i];
+    ASSERT_TRUE(AllFinite(v)) << v.step;
+    const bool after = v.step > kFaultStep;
+    ASSERT_EQ(v.model_fault, after) << v.step;
+    ASSERT_EQ(StatusOnTheWire(v).model_fault, after) << v.step;
+    if (!after) continue;
+    ASSERT_EQ(v.handle, static_cast<std::uint8_t>(HandlePosition::kEmergency)) << v.step;
+    ASSERT_EQ(v.speed_mps, 0.0) << v.step;
+    // Bit for bit the reference's emergency (same model, same inputs, deterministic).
+    ASSERT_EQ(v.bp_head_kpag, ref_bp_kpag[i]) << v.step;
+    if (below_1psig_step < 0 && v.bp_head_kpag < models::PsiToPa(1.0) * 1e-3)
+      below_1psig_step = v.step;
+  }
+  // The 26C's emergency vents the head of the pipe below 1 psig in 0.85 s in the valve's own
+  // validation (locomotive pipe and one car; target 5 s); with 100 cars' pipe behind the head
+  // feeding it, about 1.0 s. 1.5 s keeps the target with room for a mesh change only.
+  ASSERT_GT(below_1psig_step, 0);
+  const double vent_s = static_cast<double>(below_1psig_step - kFaultStep) * 1e-3;
+  EXPECT_LE(vent_s, 1.5);
+  // 10 s after the fault every car is in emergency (the rear trips ~6.7 s after the handle)
+  // with its cylinder in the validated 74-77 psig.
+  for (int c = 0; c < rig.system.num_cars(); ++c) {
+    EXPECT_EQ(rig.system.car_discrete(c).mode, models::CcuMode::kEmergency) << c;
+    const double bc_psig = models::PaAbsToPsig(rig.system.car_state(c).bc_pa);
+    EXPECT_GE(bc_psig, 74.0) << c;
+    EXPECT_LE(bc_psig, 77.0) << c;
+  }
+  std::printf(
+      "train dynamics fault at step %lld (40 mph): at rest at s = %.3f m; head of the "
+      "pipe below 1 psig %.3f s after it; rear cylinder %.2f psig at %.0f s\n",
+      static_cast<long long>(rig.loop.model_fault_step()), rig.dynamics->s_m(0), vent_s,
+      models::PaAbsToPsig(rig.system.car_state(rig.system.num_cars() - 1).bc_pa),
+      rig.system.time_s());
+}
+
+TEST(HilLoopTest, RunOnceReturnsFalseOnceMaxTicksHaveRun) {
+  HilLoopOptions opt;
+  opt.max_ticks = 5;
+  Rig rig({}, {}, opt);
   std::atomic<bool> stop{false};
-  rig.loop.Run(stop);  // returns by itself
-  EXPECT_EQ(rig.loop.error(), LoopError::kNonFinite);
-  EXPECT_EQ(rig.loop.error_step(), 0);
+  rig.loop.Run(stop);  // returns by itself at max_ticks
+  EXPECT_EQ(rig.loop.ticks(), 5);
+  EXPECT_TRUE(rig.loop.done());
   EXPECT_FALSE(rig.loop.RunOnce());
-  EXPECT_EQ(rig.valve.TryFront(), nullptr);  // nothing published from the failed step
-  EXPECT_STRNE(LoopErrorName(rig.loop.error()), "none");
+  EXPECT_EQ(rig.loop.ticks(), 5);
 }
 
 // The real clocks, in a thread, for 300 ms with nobody consuming the rings. Whatever the load on
@@ -798,7 +1163,7 @@ TEST(HilLoopTest, RealClockKeepsTheGridAndFullRingsDrop) {
   rt.join();
   const std::int64_t elapsed = clock.NowNs() - loop.start_ns();
   const std::int64_t p = options.period_ns;
-  EXPECT_EQ(loop.error(), LoopError::kNone);
+  EXPECT_EQ(loop.model_fault(), ModelFault::kNone);
   EXPECT_EQ(loop.next_tick_ns() - loop.start_ns(), (loop.ticks() + loop.skipped_ticks()) * p);
   // The next tick is the first grid time after the last wakeup, which came before `elapsed`.
   EXPECT_LE(loop.next_tick_ns() - loop.start_ns(), elapsed + p);

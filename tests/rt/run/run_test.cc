@@ -1,11 +1,23 @@
 // The non-real-time side of `brake-hil run`: the publisher thread's per-channel rates (in
-// model time, so the counts are exact), the built-in virtual stand's frames, and the
-// real-time set-up's warnings.
+// model time, so the counts are exact), what it sends the stand, a 2 s publisher stall under
+// the real loop, the built-in virtual stand's frames, and the real-time set-up's warnings.
+
+#include "rt/run/run.h"
 
 #include <gtest/gtest.h>
+#include <time.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <lcm/lcm-cpp.hpp>
+#include <limits>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "brake_hil/brake_pipe_t.hpp"
@@ -16,9 +28,17 @@
 #include "config/loader/scenario.h"
 #include "drivers/can/brake_stand_codec.h"
 #include "drivers/lcm/lcm_publisher.h"
+#include "models/air_brake/air_brake_system.h"
+#include "models/loco_brake/loco_brake.h"
+#include "models/train/track.h"
+#include "models/train/train_dynamics.h"
+#include "rt/loop/clock.h"
+#include "rt/loop/hil_loop.h"
+#include "rt/loop/stand_supervisor.h"
 #include "rt/run/publisher_thread.h"
 #include "rt/run/rt_setup.h"
 #include "rt/run/virtual_stand_source.h"
+#include "tests/test_utilities/fixtures.h"
 
 namespace brake_hil::rt {
 namespace {
@@ -88,6 +108,302 @@ TEST(PublisherThreadTest, PublishesEachChannelAtItsRateInModelTime) {
   // 51 times plus the 10 pipe times off the cars' grid (0.05, 0.15, ..., 0.95); the motion
   // message counts on its own (51).
   EXPECT_EQ(publisher.messages_published(), 51 + (51 + 10) + 51 + 5 + 1);
+}
+
+// The stand's status frame carries every flag of the snapshot, the model fault included.
+TEST(PublisherThreadTest, StatusAndGaugeFramesFollowTheValveSnapshot) {
+  drivers::ValveSnapshot v;
+  v.flow_kg_s = drivers::can::ScfmToKgPerS(61.3);
+  v.emergency = true;
+  v.model_fault = true;
+  v.model_fault_step = 1234;
+  v.bp_head_kpag = 0.0;
+  v.er_kpag = 90.0 * 6.894757293168361;
+  v.speed_mps = drivers::can::MphToMps(-12.34);
+  drivers::can::CanFrame f;
+  drivers::can::EncodeStatus(StatusFromValve(v), drivers::can::kDefaultStatusId, &f);
+  EXPECT_EQ(f.data[2], 0x18) << "Emergency (bit 3) and ModelFault (bit 4) of byte 2";
+  drivers::can::EmulatorStatus d;
+  ASSERT_EQ(drivers::can::DecodeStatus(f, drivers::can::kDefaultStatusId, &d),
+            drivers::can::RejectReason::kNone);
+  EXPECT_TRUE(d.model_fault);
+  EXPECT_TRUE(d.emergency);
+  EXPECT_FALSE(d.penalty_active || d.stand_timeout || d.deadline_fault);
+  EXPECT_NEAR(d.flow_cfm, 61.3, 1e-9);
+  v.model_fault = false;
+  v.flow_kg_s = -1.0;  // out of the pipe reads 0
+  const drivers::can::EmulatorStatus s = StatusFromValve(v);
+  EXPECT_FALSE(s.model_fault);
+  EXPECT_EQ(s.flow_cfm, 0.0);
+  const drivers::can::Gauges g = GaugesFromValve(v);
+  EXPECT_NEAR(g.er_psig, 90.0, 1e-12);
+  EXPECT_NEAR(g.speed_mph, -12.34, 1e-12);
+}
+
+// Periodic CAN frames: on their grid normally; after a stall one frame, then a period later
+// (not the missed frames back to back).
+TEST(PublisherThreadTest, NextSendTimeAfterAStallIsAPeriodAfterNow) {
+  constexpr std::int64_t kP = 50'000'000;
+  EXPECT_EQ(NextSendNs(1000, 1000, kP), 1000 + kP);
+  EXPECT_EQ(NextSendNs(1000, 1000 + 400'000, kP), 1000 + kP);  // a poll late: grid kept
+  EXPECT_EQ(NextSendNs(1000, 1000 + kP, kP), 1000 + 2 * kP);   // exactly one period late
+  const std::int64_t after_stall = 1000 + 2'000'000'000;
+  EXPECT_EQ(NextSendNs(1000, after_stall, kP), after_stall + kP);
+}
+
+std::int64_t ThreadCpuNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+// The real loop (freight-100 with its train, the built-in virtual stand, the real clocks) for
+// 4 s, with the publisher stalled for 2 s in the middle inside an LCM publish (where a blocked
+// socket would hold it). The loop loses no tick and does no more work per tick while the
+// publisher is stalled; the rings drop, and every push the loop attempted was either received
+// by the publisher or counted as a drop, exactly; publishing resumes; the drops go out on
+// BRAKE_HIL_STATS.
+TEST(PublisherThreadTest, AStalledPublisherCostsTheLoopNoTickAndTheRingsCountTheDrops) {
+  constexpr std::int64_t kTicks = 4000;
+  constexpr std::int64_t kStallNs = 2'000'000'000;
+  constexpr std::int64_t kStallAtTick = 1000;
+  const config::TrainConfig& cfg = test::Freight100();
+  models::AirBrakeSystem system(cfg.air_brake);
+  system.SetCharged();
+  const models::Track track(models::LevelTangentTrack());
+  models::TrainDynamics dynamics(cfg.dynamics, &track);
+  dynamics.SetInitial(1000.0, 10.0);
+  const models::LocoBrake loco(cfg.loco_brake, cfg.air_brake.step_s);
+  config::Scenario scenario;
+  scenario.name = "stall";
+  scenario.duration_s = 4.0;
+  config::ScenarioEvent e;
+  e.t_s = 0.5;
+  e.handle.position = models::HandlePosition::kFullService;
+  scenario.events.push_back(e);
+
+  std::atomic<bool> stop{false};
+  MonotonicClock clock(&stop);
+  HilLoopOptions options;
+  options.max_ticks = kTicks;
+  options.train_every = 10;  // what brake-hil run uses at the default 50 Hz cars, 20 Hz pipe
+  // The ring sizes of rt/run/run.cc.
+  SpscRing<drivers::ValveSnapshot> valve(1024);
+  SpscRing<drivers::TrainSnapshot> train(
+      64, [&](drivers::TrainSnapshot& t) { HilLoop::InitTrainSnapshot(system, &t); });
+  SpscRing<drivers::CommandEvent> commands(256);
+  SpscRing<drivers::LoopStats> stats(
+      8, [&](drivers::LoopStats& st) { HilLoop::InitLoopStats(options, &st); });
+  StandSupervisor supervisor({});
+
+  std::string error;
+  auto lcm = drivers::lcm::LcmPublisher::Create("memq://", {}, &error);
+  ASSERT_NE(lcm, nullptr) << error;
+  std::vector<std::int64_t> valve_steps;
+  std::vector<std::int64_t> stats_drops;
+  struct Sink {
+    std::vector<std::int64_t>* valve_steps;
+    std::vector<std::int64_t>* stats_drops;
+    void Valve(const ::lcm::ReceiveBuffer*, const std::string&, const brake_hil::valve_state_t* m) {
+      valve_steps->push_back(m->step);
+    }
+    void Stats(const ::lcm::ReceiveBuffer*, const std::string&, const brake_hil::loop_stats_t* m) {
+      stats_drops->push_back(m->ring_drops);
+    }
+  } sink{&valve_steps, &stats_drops};
+  lcm->lcm().subscribe("BRAKE_HIL_VALVE", &Sink::Valve, &sink)->setQueueCapacity(100000);
+  lcm->lcm().subscribe("BRAKE_HIL_STATS", &Sink::Stats, &sink)->setQueueCapacity(100000);
+
+  PublisherOptions pub_opt;  // the default rates: valve 50 Hz, cars 50, pipe 20, stats 1
+  pub_opt.print_period_s = 0.0;
+  PublisherThread publisher(pub_opt, {&valve, &train, &commands, &stats}, lcm.get(), nullptr,
+                            nullptr);
+  std::atomic<bool> stall_armed{false};
+  std::atomic<std::int64_t> stall_begin_ns{0}, stall_end_ns{0}, published_at_stall_end{0};
+  publisher.set_before_publish_hook([&] {
+    if (!stall_armed.exchange(false)) return;
+    stall_begin_ns.store(clock.NowNs());
+    std::this_thread::sleep_for(std::chrono::nanoseconds(kStallNs));
+    stall_end_ns.store(clock.NowNs());
+    published_at_stall_end.store(publisher.messages_published());
+  });
+  ASSERT_EQ(publisher.Start(), "");
+
+  VirtualStandSource source(scenario, drivers::can::kDefaultCommandId, 20'000'000, clock.NowNs(),
+                            0);
+  HilLoop loop(&system, &source, &clock, &supervisor, {&valve, &train, &commands, &stats}, options);
+  loop.set_loco_brake(&loco);
+  loop.set_train_dynamics(&dynamics);
+  struct Wakeup {
+    std::int64_t now_ns, ticks, skipped, cpu_ns;
+  };
+  std::vector<Wakeup> wakeups;
+  wakeups.reserve(2 * kTicks);
+  std::thread rt([&] {
+    bool armed = false;
+    loop.Start();
+    for (;;) {
+      const std::int64_t cpu0 = ThreadCpuNs();
+      const bool ran = loop.RunOnce();
+      const std::int64_t cpu1 = ThreadCpuNs();
+      if (!ran) break;
+      wakeups.push_back({clock.NowNs(), loop.ticks(), loop.skipped_ticks(), cpu1 - cpu0});
+      if (!armed && loop.ticks() >= kStallAtTick) {  // (a catch-up can step over 1000)
+        armed = true;
+        stall_armed.store(true);
+      }
+    }
+  });
+  rt.join();
+  publisher.StopAndFlush();
+  while (lcm->lcm().handleTimeout(0) > 0) {
+  }
+
+  // Every tick ran; the model was fine.
+  EXPECT_EQ(loop.ticks(), kTicks);
+  EXPECT_EQ(loop.model_fault(), ModelFault::kNone);
+  ASSERT_GT(stall_end_ns.load(), 0) << "the stall never happened";
+  const std::int64_t b = stall_begin_ns.load(), en = stall_end_ns.load();
+  EXPECT_GE(en - b, kStallNs);
+
+  // Exact accounting per ring: attempted = received + dropped.
+  const PublisherThread::Received& got = publisher.received();
+  const auto check_ring = [](const char* name, std::int64_t attempted, std::int64_t received,
+                             std::uint64_t pushes, std::uint64_t drops) {
+    EXPECT_EQ(attempted, received + static_cast<std::int64_t>(drops)) << name;
+    EXPECT_EQ(static_cast<std::uint64_t>(received), pushes) << name;
+  };
+  check_ring("valve", kTicks, got.valve, valve.pushes(), valve.drops());
+  check_ring("train", kTicks / options.train_every, got.train, train.pushes(), train.drops());
+  check_ring("stats", kTicks / 1000, got.stats, stats.pushes(), stats.drops());
+  check_ring("commands", supervisor.counters().accepted, got.command, commands.pushes(),
+             commands.drops());
+  const std::uint64_t drops = valve.drops() + train.drops() + commands.drops() + stats.drops();
+
+  // The loop during the stall: the ticks it ran and skipped, and its thread CPU per tick,
+  // against the rest of the run.
+  std::int64_t in_ticks = 0, in_skipped = 0, in_cpu = 0, out_ticks = 0, out_cpu = 0;
+  std::int64_t prev_ticks = 0, prev_skipped = 0, ticks_at_begin = -1, ticks_at_end = -1;
+  for (const Wakeup& w : wakeups) {
+    const std::int64_t dt = w.ticks - prev_ticks, ds = w.skipped - prev_skipped;
+    if (w.now_ns >= b && w.now_ns <= en) {
+      if (ticks_at_begin < 0) ticks_at_begin = prev_ticks;
+      ticks_at_end = w.ticks;
+      in_ticks += dt;
+      in_skipped += ds;
+      in_cpu += w.cpu_ns;
+    } else {
+      out_ticks += dt;
+      out_cpu += w.cpu_ns;
+    }
+    prev_ticks = w.ticks;
+    prev_skipped = w.skipped;
+  }
+  const std::int64_t window_periods = (en - b) / options.period_ns;
+  const double in_us =
+      in_ticks > 0 ? 1e-3 * static_cast<double>(in_cpu) / static_cast<double>(in_ticks) : 0.0;
+  const double out_us =
+      out_ticks > 0 ? 1e-3 * static_cast<double>(out_cpu) / static_cast<double>(out_ticks) : 0.0;
+  std::printf(
+      "stall %.3f s from tick %lld to %lld: %lld ticks run and %lld skipped of %lld periods; "
+      "CPU per tick %.1f us in the stall, %.1f us outside; run: %lld resyncs, %lld deadline "
+      "faults, late max %.1f ms; drops valve %llu train %llu commands %llu stats %llu\n",
+      1e-9 * static_cast<double>(en - b), static_cast<long long>(ticks_at_begin),
+      static_cast<long long>(ticks_at_end), static_cast<long long>(in_ticks),
+      static_cast<long long>(in_skipped), static_cast<long long>(window_periods), in_us, out_us,
+      static_cast<long long>(loop.resyncs()), static_cast<long long>(loop.deadline_faults()),
+      1e-6 * static_cast<double>(loop.timing().lateness().max()),
+      static_cast<unsigned long long>(valve.drops()),
+      static_cast<unsigned long long>(train.drops()),
+      static_cast<unsigned long long>(commands.drops()),
+      static_cast<unsigned long long>(stats.drops()));
+  // The schedule kept up through the stall: ticks run + skipped cover the window's periods (to
+  // a period at each edge), and a loop blocked on the stalled consumer would run none of
+  // them. Skips are the machine's (a late wake-up beyond the catch-up bound): allowed up to a
+  // quarter of the window on this shared 2-core VM, far from the whole window a block gives.
+  EXPECT_NEAR(static_cast<double>(in_ticks + in_skipped), static_cast<double>(window_periods),
+              2.0 + static_cast<double>(options.max_catchup));
+  EXPECT_LE(in_skipped, window_periods / 4);
+  // And no more work per tick (a loop spinning on a full ring would show here): within 2x of
+  // the ticks outside the stall plus 20 us of scheduler noise.
+  EXPECT_LE(in_us, 2.0 * out_us + 20.0);
+
+  // The valve ring (1024 slots, one push per tick) filled about 1.024 s into the stall and
+  // dropped every tick after that until the publisher woke: the pushes of the stall less the
+  // slots free at its start (give or take a poll's worth, 0.5 ms, and a period at each edge).
+  EXPECT_GT(valve.drops(), 0u);
+  EXPECT_NEAR(static_cast<double>(valve.drops()),
+              static_cast<double>(in_ticks - static_cast<std::int64_t>(valve.capacity())), 20.0);
+  EXPECT_GT(train.drops(), 0u);     // 64 slots at 100 Hz: full after 0.64 s
+  EXPECT_EQ(commands.drops(), 0u);  // 256 slots at 50 Hz: 5 s
+  EXPECT_EQ(stats.drops(), 0u);     // 8 slots at 1 Hz
+
+  // Publishing resumed: messages after the stall, valve messages up to the last tick, and the
+  // only hole in the valve channel is the dropped snapshots (plus one 20 ms publish period).
+  EXPECT_GT(publisher.messages_published(), published_at_stall_end.load() + 40);
+  ASSERT_FALSE(valve_steps.empty());
+  std::sort(valve_steps.begin(), valve_steps.end());
+  EXPECT_EQ(valve_steps.back(), kTicks);
+  std::int64_t largest_gap = 0;
+  for (std::size_t i = 1; i < valve_steps.size(); ++i)
+    largest_gap = std::max(largest_gap, valve_steps[i] - valve_steps[i - 1]);
+  EXPECT_GE(largest_gap, static_cast<std::int64_t>(valve.drops()));
+  EXPECT_LE(largest_gap, static_cast<std::int64_t>(valve.drops()) + 20);
+  // The drops are reported: the last statistics (pushed by tick 4000, after the stall) on
+  // BRAKE_HIL_STATS and in the publisher's copy.
+  ASSERT_EQ(stats_drops.size(), static_cast<std::size_t>(kTicks / 1000));
+  EXPECT_EQ(stats_drops.back(), static_cast<std::int64_t>(drops));
+  EXPECT_EQ(publisher.last_stats().ring_drops, static_cast<std::int64_t>(drops));
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// brake-hil run end to end with a model that really diverges: freight-100 cut to 2 cars, its
+// 1 ms step raised to 10 ms on 64 elements per car with no stabilisation, so the explicit
+// step is about 10 times the pipe's wave-speed limit (c dt / h = 285 m/s * 10 ms / 0.29 m;
+// SSP-RK3 needs <= sqrt(3)). The charged train is an exact equilibrium, so nothing grows
+// until the full service at 0.2 s disturbs it. The run latches the fault, applies emergency,
+// runs to its end (1 s = 100 ticks), reports the fault in --stats-json and exits 1.
+TEST(RunHilTest, ADivergingModelLatchesAModelFaultRunsToTheEndAndExits1) {
+  const std::string dir = ::testing::TempDir();
+  std::string train = ReadFile(test::SourceDir() + "/config/trains/freight-100.yaml");
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"\n  step: 1 ms\n", "\n  step: 10 ms\n"},
+        {"\n  elements_per_car: 1\n", "\n  elements_per_car: 64\n"},
+        {"\n  stabilisation_alpha: 0.3\n", "\n  stabilisation_alpha: 0\n"}}) {
+    const std::size_t at = train.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    train.replace(at, from.size(), to);
+  }
+  RunOptions o;
+  o.train_path = dir + "/diverging-train.yaml";
+  o.scenario_path = dir + "/diverging-scenario.yaml";
+  o.stats_json = dir + "/diverging-stats.json";
+  std::ofstream(o.train_path) << train;
+  std::ofstream(o.scenario_path)
+      << "name: diverging\ndescription: \"full service at 0.2 s\"\n"
+         "duration: 1 s\nevents:\n  - {t: 0.2 s, handle: full_service}\n";
+  o.cars = 2;
+  o.can_map_path = test::SourceDir() + "/config/can/can-map.yaml";
+  o.can_interface = "virtual";
+  o.period_ms = 10.0;
+  o.budget_us = 5000.0;
+  o.quiet = true;
+  EXPECT_EQ(RunHil(o), kRunExitModelFailure);
+  const std::string json = ReadFile(o.stats_json);
+  EXPECT_NE(json.find("\"ticks\": 100,"), std::string::npos) << json;  // ran to the end
+  EXPECT_NE(json.find("\"model_fault\": true"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"model_fault_source\": 1,"), std::string::npos) << json;  // air brake
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(json, m, std::regex("\"model_fault_step\": ([0-9]+)"))) << json;
+  const int step = std::stoi(m[1]);
+  EXPECT_GE(step, 20) << "diverged before the disturbance at 0.2 s";
+  EXPECT_LT(step, 100);
 }
 
 TEST(VirtualStandSourceTest, SendsValidFramesOnItsScheduleFromTheScenario) {
