@@ -163,11 +163,9 @@ BrakePipe::Workspace BrakePipe::MakeWorkspace() const {
   return ws;
 }
 
-double BrakePipe::RearQ(double rear_p_pa) const noexcept {
+double BrakePipe::RearOutflowKgS(double rear_p_pa) const noexcept {
   if (params_.rear_open_area_m2 <= 0.0) return 0.0;
-  return rt_ *
-         OrificeMassFlow(params_.rear_open_area_m2, rear_p_pa, params_.atmosphere_pa, 1.0 / rt_) /
-         area_m2_;
+  return OrificeMassFlow(params_.rear_open_area_m2, rear_p_pa, params_.atmosphere_pa, 1.0 / rt_);
 }
 
 double BrakePipe::FrictionFactor(double re) const noexcept {
@@ -215,7 +213,8 @@ void BrakePipe::CalcDerivatives(const double* p, const double* q_state, double h
   double* rq = ws->rhs_q.data();
   for (int i = 1; i < n - 1; ++i) q[i] = q_state[i];
   q[0] = HeadQ(head_inflow_kg_s);
-  q[n - 1] = RearQ(p[n - 1]);
+  ws->rear_outflow_kg_s = RearOutflowKgS(p[n - 1]);
+  q[n - 1] = rt_ * ws->rear_outflow_kg_s / area_m2_;  // RearQ
   for (int i = 0; i < n; ++i) {
     inv_p[i] = 1.0 / p[i];
     flux[i] = q[i] * q[i] * inv_p[i];  // q u: group representation of the convective term
@@ -248,13 +247,18 @@ void BrakePipe::CalcDerivatives(const double* p, const double* q_state, double h
     const auto& h = params_.element_length_m;
     const double half_rt_over_a = 0.5 * rt / area_m2_;
     const double inv_rt = 1.0 / rt;
+    double leak_total = 0.0;
     for (int e = 0; e < n - 1; ++e) {
       const double p_avg = 0.5 * (p[e] + p[e + 1]);
       const double m_leak = leak_fraction_per_s_[e] * area_m2_ * h[e] * p_avg * inv_rt +
                             OrificeMassFlow(leak_area_m2_[e], p_avg, params_.atmosphere_pa, inv_rt);
       rp[e] -= half_rt_over_a * m_leak;
       rp[e + 1] -= half_rt_over_a * m_leak;
+      leak_total += m_leak;
     }
+    ws->leak_outflow_kg_s = leak_total;
+  } else {
+    ws->leak_outflow_kg_s = 0.0;
   }
   const double rt_over_a = rt / area_m2_;
   if (node_outflow_kg_s != nullptr) {

@@ -58,6 +58,10 @@ class BrakePipe {
     Eigen::VectorXd rhs_p;
     Eigen::VectorXd rhs_q;
     Eigen::VectorXd inv_p;
+    // Boundary flows of the last CalcDerivatives call, kg/s (> 0 out of the pipe): the values
+    // it used, so a mass budget integrated from them is consistent with the derivatives.
+    double leak_outflow_kg_s{0.0};  ///< all element leaks
+    double rear_outflow_kg_s{0.0};  ///< through the open rear end
   };
 
   /// Validates `params` (throws std::invalid_argument naming the field) and factors M.
@@ -78,7 +82,11 @@ class BrakePipe {
   /// q at the head node for a mass flow into the pipe, Pa m/s.
   double HeadQ(double head_inflow_kg_s) const { return rt_ * head_inflow_kg_s / area_m2_; }
   /// q at the rear node given the rear pressure (0 when the angle cock is closed).
-  double RearQ(double rear_p_pa) const noexcept;
+  double RearQ(double rear_p_pa) const noexcept {
+    return rt_ * RearOutflowKgS(rear_p_pa) / area_m2_;
+  }
+  /// Mass flow out of the open rear end to atmosphere (eq 35), kg/s; 0 when closed.
+  double RearOutflowKgS(double rear_p_pa) const noexcept;
 
   /// Time derivatives of nodal p and q (arrays of num_nodes()).
   /// `head_inflow_kg_s`: air into the pipe at node 0. `node_outflow_kg_s`: air leaving the pipe

@@ -243,6 +243,7 @@ void Ccu::CalcRates(const CcuState& x, const CcuDiscreteState& d, double bp,
     r->bc_dot = rt_ * m_bc / capacitance;
   }
   r->pipe_outflow_kg_s = bp_aux + bp_er + bp_qac + bp_qs + bp_atm;
+  r->atmosphere_outflow_kg_s = bc_atm + qac_atm + qs_atm + bp_atm;
 }
 
 }  // namespace brake_hil::models

@@ -75,6 +75,10 @@ struct CcuRates {
   double qac_dot{0.0};
   double qs_dot{0.0};
   double pipe_outflow_kg_s{0.0};  ///< > 0: air leaves the pipe into the CCU or atmosphere
+  /// Air the car sends to atmosphere, kg/s (> 0 out): the sum of its eq 35 orifice flows to
+  /// atmosphere (cylinder release, QAC dissipation/blowdown, quick-service vent, vent valve on
+  /// the pipe). Mass budget: d(CCU mass)/dt = pipe_outflow_kg_s - atmosphere_outflow_kg_s.
+  double atmosphere_outflow_kg_s{0.0};
 };
 
 /// Car control unit (ABD/ABDW style). The paper defers the CCU to its companion; this follows

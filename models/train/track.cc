@@ -13,6 +13,10 @@ namespace {
 
 constexpr double kMaxAbsGrade = 0.1;          // 10 %: far beyond any adhesion railway
 constexpr double kMaxAbsCurvature1pm = 0.02;  // 1/50 m: tighter than any industrial siding
+// Sizes that keep the arithmetic finite (and a spiral's quadrature interval count an int):
+// 1000 km per segment, 1e9 m for the start coordinates.
+constexpr double kMaxSegmentLengthM = 1e6;
+constexpr double kMaxAbsStartM = 1e9;
 
 // 8-point Gauss-Legendre rule on [-1, 1]: nodes +-kGlX[i], weights kGlW[i] (exact for degree 15).
 constexpr std::array<double, 4> kGlX = {0.18343464249564981, 0.52553240991632899,
@@ -67,6 +71,9 @@ Track::Track(const TrackParams& params) : params_(params) {
   if (!std::isfinite(params.s_begin_m) || !params.origin_m.allFinite() ||
       !std::isfinite(params.heading_begin_rad))
     throw std::invalid_argument("track start: s, origin and heading must be finite");
+  if (!(std::abs(params.s_begin_m) <= kMaxAbsStartM) ||
+      !(params.origin_m.cwiseAbs().maxCoeff() <= kMaxAbsStartM))
+    throw std::invalid_argument("track start: s and origin must be within +-1e9 m");
   const double gauge = params.gauge_m;
 
   // Per-segment checks.
@@ -77,6 +84,8 @@ Track::Track(const TrackParams& params) : params_(params) {
       FailSegment(i, p.type, "unknown segment type");
     if (!std::isfinite(p.length_m) || !(p.length_m > 0.0))
       FailSegment(i, p.type, "length " + Num(p.length_m) + " m must be > 0 and finite");
+    if (p.length_m > kMaxSegmentLengthM)
+      FailSegment(i, p.type, "length " + Num(p.length_m) + " m is longer than the 1000 km limit");
     if (!std::isfinite(p.grade) || std::abs(p.grade) > kMaxAbsGrade)
       FailSegment(i, p.type, "grade " + Num(100.0 * p.grade) + " % is steeper than the 10 % limit");
     if (!std::isfinite(p.curvature_1pm) || !std::isfinite(p.superelevation_m))

@@ -87,10 +87,11 @@ struct TrackPoint {
 
 class Track {
  public:
-  /// Validates (at least one segment, lengths > 0, |grade| <= 0.1, |curvature| <= 1/50 m,
-  /// |e| < gauge, a spiral not first or last unless it runs to/from zero, no two spirals in a
-  /// row, gauge > 0, finite values) and precomputes the segment start values (s, psi, R, z)
-  /// and the spirals' end values. Throws std::invalid_argument naming the segment index.
+  /// Validates (at least one segment, lengths in (0, 1000 km], |grade| <= 0.1, |curvature| <=
+  /// 1/50 m, |e| < gauge, a spiral not first or last unless it runs to/from zero, no two spirals
+  /// in a row, gauge > 0, finite values, start s and origin within +-1e9 m) and precomputes the
+  /// segment start values (s, psi, R, z) and the spirals' end values. Throws std::invalid_argument
+  /// naming the segment index.
   explicit Track(const TrackParams& params);
 
   double s_begin_m() const noexcept { return s_begin_m_; }

@@ -380,8 +380,8 @@ TEST(BrakePipe, NodeVentFrontIsCleanAheadWithShippedAlpha) {
   // front. At t = 1 s the physical front is c t = 285 m (15.6 elements) from the vent; beyond
   // 20 elements the pipe must be undisturbed.
   const double alpha = Freight100().pipe_template.stabilisation_alpha;
-  const int j = 100;
-  auto ahead = [j](const PipeSim& sim) {
+  constexpr int j = 100;
+  auto ahead = [](const PipeSim& sim) {
     double a = 0.0;
     for (int i = 0; i < sim.n(); ++i)
       if (std::abs(i - j) > 20)
