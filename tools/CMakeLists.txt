@@ -4,3 +4,12 @@ add_subdirectory(virtual-stand)
 add_subdirectory(lcm-probe)
 add_subdirectory(lcmlog)
 add_subdirectory(candecode)
+add_subdirectory(soak)
+add_subdirectory(lcm2csv)
+
+# Installed scripts. tools/lcm-spy is installed as brake-hil-lcm-spy (Debian's liblcm-bin owns
+# /usr/bin/lcm-spy) and finds the installed types jar beside it. timing-run is not installed:
+# it drives a build tree.
+include(GNUInstallDirs)
+install(PROGRAMS lcm-spy DESTINATION ${CMAKE_INSTALL_BINDIR} RENAME brake-hil-lcm-spy)
+install(PROGRAMS vcan-sandbox plot-run DESTINATION ${CMAKE_INSTALL_BINDIR})

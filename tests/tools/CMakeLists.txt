@@ -20,3 +20,73 @@ if(TARGET virtual-stand)
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     ENVIRONMENT "BRAKE_HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endif()
+
+# lcm-spy for real (label lcm-spy): brake-hil run publishes over udpm:// in a private network
+# namespace (lo only) and tools/lcm-spy shows it under Xvfb; SpyProbe, a Java agent in the
+# launcher's JVM, reads Spy's channel table and takes a screenshot (lcm_spy_out/lcm-spy.png).
+# Needs root (unshare -n), xvfb, openjdk-17-jre, liblcm-java, libjchart2d-java. About 20 s.
+if(TARGET lcm_types_jar)
+  find_package(Java 1.8 REQUIRED COMPONENTS Development)
+  set(spy_probe_classes ${CMAKE_CURRENT_BINARY_DIR}/spy_probe_classes)
+  set(spy_probe_jar ${CMAKE_CURRENT_BINARY_DIR}/spy_probe.jar)
+  add_custom_command(
+    OUTPUT ${spy_probe_jar}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${spy_probe_classes}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${spy_probe_classes}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -Xlint:all -Werror -d ${spy_probe_classes}
+            ${CMAKE_CURRENT_SOURCE_DIR}/lcm_spy/SpyProbe.java
+    COMMAND ${Java_JAR_EXECUTABLE} cfm ${spy_probe_jar}
+            ${CMAKE_CURRENT_SOURCE_DIR}/lcm_spy/MANIFEST.MF -C ${spy_probe_classes} .
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lcm_spy/SpyProbe.java
+            ${CMAKE_CURRENT_SOURCE_DIR}/lcm_spy/MANIFEST.MF
+    COMMENT "javac + jar: spy_probe.jar (lcm-spy test agent)"
+    VERBATIM)
+  add_custom_target(spy_probe_jar ALL DEPENDS ${spy_probe_jar})
+  add_test(NAME lcm_spy_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm_spy_test.sh $<TARGET_FILE:brake-hil>
+            ${PROJECT_SOURCE_DIR}/tools/lcm-spy $<TARGET_PROPERTY:lcm_types_jar,JAR_FILE>
+            ${spy_probe_jar} ${CMAKE_CURRENT_BINARY_DIR}/lcm_spy_out)
+  set_tests_properties(lcm_spy_test PROPERTIES LABELS "lcm-spy;lcm;tools" TIMEOUT 120)
+endif()
+
+# lcm2csv: a `brake-hil run` log written through LCM's file provider (no network) converted
+# and compared with `brake-hil simulate` column for column; its errors. ~15 s (10 s of
+# real-time run).
+if(TARGET lcm2csv AND TARGET brake-hil AND TARGET lcmlog-dump)
+  add_test(NAME lcm2csv_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/lcm2csv_test.sh $<TARGET_FILE:brake-hil>
+            $<TARGET_FILE:lcm2csv> $<TARGET_FILE:lcmlog-dump>)
+  set_tests_properties(lcm2csv_test PROPERTIES
+    TIMEOUT 180
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
+
+# tools/plot/plot (gnuplot): the PNGs of a short simulate CSV and of a 2 s run's log.
+if(TARGET lcm2csv AND TARGET brake-hil)
+  add_test(NAME plot_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_test.sh $<TARGET_FILE:brake-hil>
+            $<TARGET_FILE:lcm2csv>)
+  set_tests_properties(plot_test PROPERTIES
+    TIMEOUT 180
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+endif()
+
+# brake-hil-soak (label soak): a short soak (10 simulated minutes of freight-100 with the
+# train, a fixed seed), the checks failing when they should, and seeded determinism.
+if(TARGET brake-hil-soak)
+  foreach(mode short faults seed)
+    add_test(NAME soak_${mode}_test
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/soak_test.sh $<TARGET_FILE:brake-hil-soak> ${mode})
+    set_tests_properties(soak_${mode}_test PROPERTIES
+      LABELS soak
+      TIMEOUT 600
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+      ENVIRONMENT "BRAKE_HIL_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()
+
+# tools/demo: argument handling only (the demo plays a 700 s scenario; run it by hand).
+add_test(NAME demo_args_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo_args_test.sh)
+set_tests_properties(demo_args_test PROPERTIES
+  TIMEOUT 60
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

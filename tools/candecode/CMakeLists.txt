@@ -3,3 +3,6 @@
 find_package(CLI11 REQUIRED)
 add_executable(candecode candecode.cc)
 target_link_libraries(candecode PRIVATE config drivers_can CLI11::CLI11)
+
+include(GNUInstallDirs)
+install(TARGETS candecode RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -9,3 +9,6 @@ target_link_libraries(lcm-probe PRIVATE drivers_lcm lcm_log CLI11::CLI11)
 # without the emulator).
 add_executable(lcm-test-publisher lcm_test_publisher.cc)
 target_link_libraries(lcm-test-publisher PRIVATE drivers_lcm CLI11::CLI11)
+
+include(GNUInstallDirs)
+install(TARGETS lcm-probe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

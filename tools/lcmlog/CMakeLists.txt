@@ -3,3 +3,6 @@
 find_package(CLI11 REQUIRED)
 add_executable(lcmlog-dump lcmlog_dump.cc)
 target_link_libraries(lcmlog-dump PRIVATE lcm_log CLI11::CLI11)
+
+include(GNUInstallDirs)
+install(TARGETS lcmlog-dump RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -7,3 +7,6 @@ endif()
 find_package(CLI11 REQUIRED)
 add_executable(virtual-stand main.cc)
 target_link_libraries(virtual-stand PRIVATE drivers_can config CLI11::CLI11)
+
+include(GNUInstallDirs)
+install(TARGETS virtual-stand RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
