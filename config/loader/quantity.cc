@@ -427,7 +427,11 @@ double MapReader::AreaOrDiameter(const std::string& area_key,
   const double dia = Quantity(diameter_key, Dimension::kLength);
   // Checked here: squaring would hide the sign from the caller's check of the area.
   if (!(dia > 0.0)) Fail(diameter_key, "must be > 0 (got " + FormatNumber(dia) + " m)");
-  return 0.25 * models::kPi * dia * dia;
+  const double area = 0.25 * models::kPi * dia * dia;
+  if (!(area > 0.0) || !std::isfinite(area))  // over- or underflow of a finite diameter
+    Fail(diameter_key, "is out of range: its area is not a positive finite number (got " +
+                           FormatNumber(dia) + " m)");
+  return area;
 }
 
 }  // namespace brake_hil::config

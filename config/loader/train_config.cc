@@ -1,5 +1,6 @@
 #include "config/loader/train_config.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -158,6 +159,16 @@ void CheckMin(const MapReader& r, const std::string& key, double v, Min min) {
     r.Fail(key, "must be >= 0 (got '" + Raw(r, key) + "')");
 }
 
+// pi d^2 / 4 of a diameter already checked to be > 0; refuses one whose area over- or
+// underflows (a finite diameter such as '1e200 m' would otherwise give an infinite area).
+double CircleArea(const MapReader& r, const std::string& key, double d) {
+  const double area = 0.25 * models::kPi * d * d;
+  if (!(area > 0.0) || !std::isfinite(area))
+    r.Fail(key,
+           "is out of range: its area is not a positive finite number (got '" + Raw(r, key) + "')");
+  return area;
+}
+
 template <typename Params>
 void ReadFields(const MapReader& r, const std::vector<Field<Params>>& fields, double atmosphere_pa,
                 Params* out) {
@@ -174,7 +185,7 @@ void ReadFields(const MapReader& r, const std::vector<Field<Params>>& fields, do
     }
     CheckMin(r, used, v, f.min);
     if (f.kind == Kind::kGaugeLevel) v += atmosphere_pa;
-    if (f.kind == Kind::kDiameterToArea) v = 0.25 * models::kPi * v * v;
+    if (f.kind == Kind::kDiameterToArea) v = CircleArea(r, used, v);
     out->*f.member = v;
   }
 }
@@ -266,7 +277,7 @@ void ReadVehicle(const MapReader& r, bool locomotive, const models::CcuParams* c
     br.cylinders = b.Integer("cylinders");
     CheckIntRange(b, "cylinders", br.cylinders, 0, 24);
     const double d = PositiveQuantity(b, "piston_diameter", D::kLength);
-    br.piston_area_m2 = 0.25 * models::kPi * d * d;
+    br.piston_area_m2 = CircleArea(b, "piston_diameter", d);
     br.spring_force_n = NonNegativeQuantity(b, "spring_force", D::kForce);
   } else {
     // One cylinder: the CCU's, with its return spring at full travel.
@@ -320,6 +331,14 @@ models::CouplerParams ReadCouplers(const MapReader& root) {
                                   FormatNumber(linear) + " N): the gear stiffens, never softens");
   // F_L(travel) = k1 d + k3 d^3 = force_at_travel.
   p.k3_n_per_m3 = (f_travel - linear) / (p.gear_travel_m * p.gear_travel_m * p.gear_travel_m);
+  if (!std::isfinite(p.k3_n_per_m3)) {
+    const double cube = p.gear_travel_m * p.gear_travel_m * p.gear_travel_m;
+    const std::string key = cube > 0.0 ? "force_at_travel" : "gear_travel";
+    c.Fail(key,
+           "is out of range: (force_at_travel - initial_stiffness * gear_travel) / "
+           "gear_travel^3 is not finite (got '" +
+               Raw(c, key) + "')");
+  }
   p.unloading_ratio = NumberIn(c, "unloading_ratio", 0.0, 1.0, true);
   p.solid_stiffness_n_per_m = PositiveQuantity(c, "solid_stiffness", D::kSpringRate);
   p.hysteresis_speed_mps = PositiveQuantity(c, "hysteresis_speed", D::kSpeed);
@@ -529,6 +548,11 @@ TrainConfig LoadTrain(const std::string& path) {
   c.air_temperature_k = temperature_k;
   c.atmosphere_pa = atmosphere_pa;
   ReadFields(ccu, CcuFields(), atmosphere_pa, &c);
+  // The car's cylinder spring force at full travel (ReadVehicle) must be a number.
+  if (!std::isfinite(c.return_spring_preload_n + c.return_spring_rate_n_per_m * c.piston_travel_m))
+    ccu.Fail("piston_travel",
+             "is out of range: return_spring_preload + return_spring_rate * piston_travel is not "
+             "finite");
   if (!(c.lap_band_pa < c.reapply_sensitivity_pa))
     ccu.Fail("lap_band", "must be below reapply_sensitivity (" + Raw(ccu, "reapply_sensitivity") +
                              ") (apply/lap hysteresis)");

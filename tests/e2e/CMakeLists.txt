@@ -35,6 +35,11 @@ brake_hil_add_e2e(flood flood_test.sh 120)
 brake_hil_add_e2e(link_down_up link_down_up_test.sh 120)
 brake_hil_add_e2e(gauges gauges_test.sh 120)
 brake_hil_add_e2e(motion motion_test.sh 120)
+# Issue 5's fault injection: measured 90-128 s each with the 2-core machine at load 10-14
+# (other builds beside the test; UML boot and every exec slow), so twice that.
+brake_hil_add_e2e(can_errors can_errors_test.sh 240)
+brake_hil_add_e2e(signal_flood signal_flood_test.sh 240)
+brake_hil_add_e2e(config_change config_change_test.sh 240)
 
 # Start-up errors need no CAN at all: run on the host.
 add_test(NAME e2e_exit_codes

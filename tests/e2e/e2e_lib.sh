@@ -259,3 +259,53 @@ for a, b in zip(d, v):
         assert abs(float(a[k]) - float(b[k])) <= 0.0005 + 1e-9, (k, a, b)
 EOF
 }
+
+# nlines_v FILE: sets $nlines to FILE's number of lines (builtin only: no fork).
+nlines_v() {
+  local l=()
+  mapfile -t l <"$1" 2>/dev/null
+  nlines=${#l[@]}
+}
+# wait_line_after FILE N REGEX SECONDS [EXCLUDE]: true once a line after FILE's first N lines
+# matches REGEX (and not EXCLUDE, if given); sets $line to it. Polls every 0.1 s without forks.
+wait_line_after() {
+  local i l x
+  for ((i = 0; i < $4 * 10; i++)); do
+    mapfile -t -s "$2" l <"$1" 2>/dev/null
+    for x in "${l[@]}"; do
+      if [[ $x =~ $3 ]] && { [ -z "${5:-}" ] || ! [[ $x =~ $5 ]]; }; then
+        line=$x
+        return 0
+      fi
+    done
+    sleep_s 0.1
+  done
+  return 1
+}
+# now_us_v: sets $now_us to CLOCK_REALTIME in us (bash's $EPOCHREALTIME: no fork).
+now_us_v() {
+  local t=${EPOCHREALTIME/[.,]/}
+  now_us=$((10#$t))
+}
+
+# can_error_frame CLASS DATA: sends one CAN error frame on vcan0 as a controller driver reports
+# it (linux/can/error.h: can_id = CAN_ERR_FLAG | CLASS, DLC 8 = CAN_ERR_DLC, DATA the 8 data
+# bytes in hex). cansend takes an 8-digit ID with CAN_ERR_FLAG (0x20000000) as an error frame.
+# Classes: CAN_ERR_CRTL 0x004 (data[1]: 0x10 RX passive, 0x20 TX passive, 0x40 back to
+# error active), CAN_ERR_BUSOFF 0x040, CAN_ERR_RESTARTED 0x100.
+can_error_frame() {
+  local id
+  printf -v id %08X $((0x20000000 | $1))
+  cansend vcan0 "$id#$2" || fail "cansend vcan0 $id#$2 failed"
+}
+
+# start_logger_rt NAME: start_logger with the logger under stand_prio (SCHED_FIFO in the UML
+# guest). Under the normal scheduler a logger starved while brake-hil catches up overflows its
+# LCM subscription queue (LCM 1.3.1 queues 30 messages) and drops messages: 229 of 528
+# BRAKE_HIL_COMMAND in one trial at load 10 on 2 cores. It needs little CPU.
+start_logger_rt() {
+  bg "$1.logger" "${stand_prio[@]}" lcm-logger "--lcm-url=$lcm_rx_url" "$tmp/$1.lcm"
+  logger_pid=$bg_pid
+  wait_for "$tmp/$1.logger.out" 'Opening log file' 20 ||
+    fail "lcm-logger did not start: $(cat "$tmp/$1.logger.out" "$tmp/$1.logger.err")"
+}

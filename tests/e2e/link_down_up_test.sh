@@ -39,7 +39,6 @@ pass "link-down events: $ld"
 
 "$dump" "$tmp/run.lcm" >"$tmp/run.lcm.csv" || fail "lcmlog-dump $tmp/run.lcm failed"
 "$py" - "$e2e_dir" "$tmp/run.lcm" "$(json "$tmp/hil.json" late_max_s)" <<'PY' ||
-  fail "penalty and recovery (above)"
 import sys
 sys.path.insert(0, sys.argv[1])
 import lcmlog_fields as lf
@@ -114,5 +113,6 @@ for b in bad:
     print("FAIL: " + b)
 sys.exit(1 if bad else 0)
 PY
+  fail "penalty and recovery (above)"
 pass "penalty while the link was down, recovery when the stand's frames returned"
 done_ok

@@ -4,6 +4,17 @@
 #include <cstdlib>
 #include <new>
 
+// Under AddressSanitizer (BRAKE_HIL_SANITIZE) the allocation functions must stay ASan's: count
+// through its allocation hook instead of replacing them.
+#if defined(__SANITIZE_ADDRESS__)
+#define BRAKE_HIL_MALLOC_COUNTER_HOOK 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define BRAKE_HIL_MALLOC_COUNTER_HOOK 1
+#endif
+#endif
+
+#if !defined(BRAKE_HIL_MALLOC_COUNTER_HOOK)
 extern "C" {
 void* __libc_malloc(size_t size);
 void* __libc_calloc(size_t n, size_t size);
@@ -11,6 +22,7 @@ void* __libc_realloc(void* p, size_t size);
 void* __libc_memalign(size_t alignment, size_t size);
 void __libc_free(void* p);
 }
+#endif
 
 namespace {
 thread_local bool g_armed = false;
@@ -20,6 +32,20 @@ inline void Note() {
 }
 }  // namespace
 
+#if defined(BRAKE_HIL_MALLOC_COUNTER_HOOK)
+// Declared here: gcc does not ship <sanitizer/allocator_interface.h>; both runtimes define it.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             size_t),
+                                                         void (*free_hook)(const volatile void*));
+
+namespace {
+// Every malloc, calloc, realloc, aligned allocation and operator new ends in ASan's allocator,
+// which calls this on the allocating thread.
+void OnMalloc(const volatile void*, size_t) { Note(); }
+void OnFree(const volatile void*) {}
+const int g_hooks = __sanitizer_install_malloc_and_free_hooks(OnMalloc, OnFree);
+}  // namespace
+#else
 extern "C" {
 void* malloc(size_t size) {
   Note();
@@ -58,9 +84,13 @@ void operator delete(void* p) noexcept { __libc_free(p); }
 void operator delete[](void* p) noexcept { __libc_free(p); }
 void operator delete(void* p, size_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, size_t) noexcept { __libc_free(p); }
+#endif
 
 namespace brake_hil::test {
 MallocCounter::MallocCounter() {
+#if defined(BRAKE_HIL_MALLOC_COUNTER_HOOK)
+  (void)g_hooks;
+#endif
   g_count = 0;
   g_armed = true;
 }
