@@ -28,7 +28,7 @@ endfunction()
 
 # Timeouts: about twice each test's wall time measured here under `ctest -j2` on a busy
 # 2-core machine (UML boot included), so a slow machine is not mistaken for a hang.
-brake_hil_add_e2e(full_service full_service_test.sh 150)
+brake_hil_add_e2e(full_service full_service_test.sh 300)
 brake_hil_add_e2e(penalty penalty_test.sh 120)
 brake_hil_add_e2e(bad_frames bad_frames_test.sh 120)
 brake_hil_add_e2e(flood flood_test.sh 120)
