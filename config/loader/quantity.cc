@@ -342,6 +342,7 @@ MapReader::MapReader(const YAML::Node& node, std::string file, std::string path,
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     if (!it->first.IsScalar()) throw ConfigError(file_, KeyPath("?"), "keys must be plain names");
     const std::string k = it->first.Scalar();
+    if (k.empty()) throw ConfigError(file_, KeyPath("\"\""), "empty key name");
     if (!keys_.insert(k).second) throw ConfigError(file_, KeyPath(k), "duplicate key");
     bool known = false;
     for (const auto& a : allowed) known = known || a == k;

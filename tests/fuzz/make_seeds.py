@@ -161,6 +161,9 @@ def config_seeds():
             ("gear-force-huge", "  force_at_travel: 2200 kN", "  force_at_travel: 1e308 N")):
         assert old in car, name
         seeds["seed-train-overflow-" + name] = "T\n" + car.replace(old, new, 1)
+    # An empty key made a ConfigError whose key was "" (found by this fuzzer).
+    seeds["seed-empty-key"] = 'C\n"": x\n'
+    seeds["seed-empty-key-nested"] = 'S\nname: x\nduration: 10 s\nevents:\n  - {"": 1 s}\n'
     prefixes = (("can-map-", "C"), ("scenario-", "S"), ("track-", "K"))
     for p in sorted((ROOT / "tests/config/bad").glob("*.yaml")):
         kind = next((k for pre, k in prefixes if p.name.startswith(pre)), "T")
