@@ -178,6 +178,14 @@ TEST(MapReader, UnknownDuplicateMissing) {
     EXPECT_EQ(e.key(), "a");
     EXPECT_EQ(e.reason(), "duplicate key");
   }
+  // An empty key used to give a message naming nothing (found by fuzz_config).
+  try {
+    MapReader r(YAML::Load("\"\": 1\n"), "f.yaml", "top", {"a"});
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.key(), "top.\"\"");
+    EXPECT_EQ(e.reason(), "empty key name");
+  }
   const MapReader r(n, "f.yaml", "top", {"a", "b", "c", "c_area", "c_diameter"});
   EXPECT_DOUBLE_EQ(r.Quantity("a", Dimension::kLength), 1.0);
   EXPECT_EQ(r.Integer("b"), 2);
