@@ -65,8 +65,9 @@ HilLoop::HilLoop(models::AirBrakeSystem* system, drivers::can::CanSource* can, L
                                     " bins (initialise the ring with HilLoop::InitLoopStats)");
     }
   }
-  stats_every_ = std::max<std::int64_t>(
+  ticks_per_second_ = std::max<std::int64_t>(
       1, static_cast<std::int64_t>(std::llround(1e9 / static_cast<double>(options.period_ns))));
+  stats_every_ = options.stats_every > 0 ? options.stats_every : ticks_per_second_;
   flow_per_q_ = system->pipe().area_m2() / system->pipe().rt();
   mr_kpag_ = PaAbsToKpag(system->valve().params().main_reservoir_pa);
 }
@@ -267,7 +268,7 @@ void HilLoop::Tick(std::int64_t tick_ns) noexcept {
 }
 
 bool HilLoop::DeadlineFaultRecent() const noexcept {
-  return last_fault_tick_ >= 0 && ticks_ - last_fault_tick_ <= stats_every_;
+  return last_fault_tick_ >= 0 && ticks_ - last_fault_tick_ <= ticks_per_second_;
 }
 
 void HilLoop::FillValve(std::int64_t utime, drivers::ValveSnapshot* v) const noexcept {

@@ -26,6 +26,9 @@ struct HilLoopOptions {
   /// Stop after this many ticks (RunOnce never runs past it, catch-up included); <= 0 = never.
   std::int64_t max_ticks{0};
   int train_every{20};  ///< TrainSnapshot every this many ticks (20 -> 50 Hz at 1 ms)
+  /// LoopStats every this many ticks (the figures are cumulative, so any rate shows the same
+  /// totals); <= 0 = once per second of model time.
+  std::int64_t stats_every{0};
   /// If given and set (SIGINT/SIGTERM), RunOnce returns after the current tick instead of
   /// running the rest of a catch-up (up to max_catchup ticks).
   const std::atomic<bool>* stop{nullptr};
@@ -39,7 +42,7 @@ struct HilLoopRings {
   SpscRing<drivers::ValveSnapshot>* valve{nullptr};    ///< every tick
   SpscRing<drivers::TrainSnapshot>* train{nullptr};    ///< every train_every ticks
   SpscRing<drivers::CommandEvent>* commands{nullptr};  ///< every accepted command
-  SpscRing<drivers::LoopStats>* stats{nullptr};        ///< every second of model time
+  SpscRing<drivers::LoopStats>* stats{nullptr};        ///< every stats_every ticks
 };
 
 /// A model fault: the first model whose state became non-finite (NaN or infinite). Latched
@@ -197,8 +200,9 @@ class HilLoop {
   HilLoopRings rings_;
   HilLoopOptions options_;
   TimingStats stats_;
-  std::int64_t stats_every_{1000};  // ticks per second of model time
-  double flow_per_q_{0.0};          // rho u A = q A / (R T), kg/s per Pa m/s
+  std::int64_t stats_every_{1000};       // ticks between LoopStats pushes
+  std::int64_t ticks_per_second_{1000};  // of model time
+  double flow_per_q_{0.0};               // rho u A = q A / (R T), kg/s per Pa m/s
   double mr_kpag_{0.0};
 
   bool started_{false};

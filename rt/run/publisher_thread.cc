@@ -118,10 +118,12 @@ void PublisherThread::Main() {
 
 void PublisherThread::Drain() {
   // Every LCM publish goes through here (the test hook runs where a blocked send would hold).
-  auto publish = [this](auto&& send) {
+  // `messages` is how many LCM messages the call sends when it succeeds (a train publish can
+  // send BRAKE_HIL_PIPE and BRAKE_HIL_CARS together).
+  auto publish = [this](auto&& send, int messages = 1) {
     if (before_publish_) before_publish_();
     if (send()) {
-      published_.fetch_add(1, std::memory_order_relaxed);
+      published_.fetch_add(messages, std::memory_order_relaxed);
     } else {
       lcm_errors_.fetch_add(1, std::memory_order_relaxed);
     }
@@ -150,7 +152,7 @@ void PublisherThread::Drain() {
       const bool cars = Due(t->t_s, Period(options_.cars_hz), &next_cars_t_);
       const bool pipe = Due(t->t_s, Period(options_.pipe_hz), &next_pipe_t_);
       if (lcm_ != nullptr && (cars || pipe))
-        publish([&] { return lcm_->PublishTrain(*t, pipe, cars); });
+        publish([&] { return lcm_->PublishTrain(*t, pipe, cars); }, int{pipe} + int{cars});
       // BRAKE_HIL_MOTION rides on the cars' schedule (--cars-hz).
       if (lcm_ != nullptr && cars) publish([&] { return lcm_->PublishMotion(*t); });
       if (options_.rear_car >= 0 && options_.rear_car < static_cast<int>(t->car_bp_kpag.size())) {
@@ -172,7 +174,8 @@ void PublisherThread::Drain() {
       rings_.stats->Pop();
       stats_.lcm_publish_errors = lcm_errors_.load();
       stats_.can_tx_errors = can_tx_errors_.load();
-      if (lcm_ != nullptr) publish([&] { return lcm_->PublishStats(stats_); });
+      if (lcm_ != nullptr && options_.stats_hz > 0.0)
+        publish([&] { return lcm_->PublishStats(stats_); });
     }
   }
 }

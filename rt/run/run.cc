@@ -299,6 +299,9 @@ int RunHil(const RunOptions& o) {
     };
     const long long every = a == 0 ? (b == 0 ? 1000 : b) : (b == 0 ? a : gcd(a, b));
     loop_options.train_every = static_cast<int>(std::max<long long>(1, every));
+    // Statistics at --stats-hz; with BRAKE_HIL_STATS off the loop still sends them once a
+    // second of model time for the status line.
+    loop_options.stats_every = ticks_of(o.publish.stats_hz);
   }
   SpscRing<drivers::LoopStats> stats_ring(
       8, [&](drivers::LoopStats& s) { HilLoop::InitLoopStats(loop_options, &s); });
@@ -345,8 +348,8 @@ int RunHil(const RunOptions& o) {
   MonotonicClock clock(&g_stop);
   if (virtual_stand) {
     virtual_source = std::make_unique<VirtualStandSource>(
-        *scenario, can_map.command_id, std::llround(can_map.command_period_s * 1e9), clock.NowNs(),
-        epoch_offset_ns);
+        *scenario, can_map.command_id, std::llround(can_map.command_period_s * 1e9),
+        VirtualStandSource::kStartAtFirstRead, epoch_offset_ns);
   }
   drivers::can::CanSource* source =
       virtual_stand ? virtual_source.get() : static_cast<drivers::can::CanSource*>(can_rx.get());

@@ -16,6 +16,7 @@ VirtualStandSource::VirtualStandSource(const config::Scenario& scenario, std::ui
       epoch_offset_ns_(epoch_offset_ns) {}
 
 int VirtualStandSource::Read(can::CanFrame* out, int max, std::int64_t now_ns) noexcept {
+  if (start_ns_ == kStartAtFirstRead) start_ns_ = now_ns;
   int n = 0;
   while (n < max) {
     const std::int64_t due_ns = start_ns_ + next_k_ * period_ns_;

@@ -15,8 +15,13 @@ namespace brake_hil::rt {
 /// last command. Read() is real-time safe (no allocation, no syscall).
 class VirtualStandSource final : public drivers::can::CanSource {
  public:
-  /// `start_ns` is the loop's monotonic time of scenario t = 0; `epoch_offset_ns` converts
-  /// monotonic to Unix time for the frames' receive stamps.
+  /// The first Read() starts the scenario: its `now_ns` (the loop's tick 0) is scenario
+  /// t = 0, so events land on the loop's steps whatever the set-up between construction
+  /// and the first tick costs.
+  static constexpr std::int64_t kStartAtFirstRead = INT64_MIN;
+
+  /// `start_ns` is the loop's monotonic time of scenario t = 0, or kStartAtFirstRead;
+  /// `epoch_offset_ns` converts monotonic to Unix time for the frames' receive stamps.
   VirtualStandSource(const config::Scenario& scenario, std::uint32_t command_id,
                      std::int64_t period_ns, std::int64_t start_ns, std::int64_t epoch_offset_ns);
 

@@ -76,9 +76,20 @@ clear = next((v for v in valve if v["step"] > p1 and not v["penalty_active"]), N
 print("[measured] penalty from step %d%s" % (p1, ", cleared at step %d" % clear["step"]
                                              if clear else ", never cleared"))
 # Cleared by the first accepted command after the link came back (a lost LCM message or two
-# under load: the first valve message seen after it).
+# under load: the first valve message seen after it). When the logger lost that command's
+# own message (a burst after a UML stall), the first logged command comes later; then the
+# clear must be the tick the stand was heard again: the first valve message after the
+# penalty without stand_timeout.
 after_gap = min((s for s in steps if s > gap[1]), default=None)
-if clear is None or after_gap is None or clear["step"] != after_gap:
+heard = next((v for v in valve if v["step"] > p1 and not v["stand_timeout"]), None)
+if clear is not None and after_gap is not None and clear["step"] < gap[1]:
+    print("[measured] the log lost the command that cleared the penalty (cleared at step %d, "
+          "first logged command after the gap at step %d); stand heard again at step %s"
+          % (clear["step"], gap[1], heard["step"] if heard else "never"))
+    cleared_by_first = heard is not None and heard["step"] == clear["step"]
+else:
+    cleared_by_first = clear is not None and after_gap is not None and clear["step"] == after_gap
+if not cleared_by_first:
     bad.append("the penalty is not cleared by the first command after the link came back")
 else:
     er_min = min(v["er_kpag"] for v in valve if p1 <= v["step"] <= clear["step"])

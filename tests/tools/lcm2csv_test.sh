@@ -8,10 +8,9 @@
 #     pressures), once the HIL's application step is aligned with simulate's. Why that
 #     tolerance: the run and simulate step the same models from the same charged state with
 #     the same 1 ms step; the only freedom is the model step at which the virtual stand's
-#     full-service frame took effect (the stand's frames are on the loop's clock; a loop that
-#     starts late by more than a step reads it a step early), which the test reads from
-#     BRAKE_HIL_COMMAND and removes. Any larger difference is a different model or a wrong
-#     mapping of a column;
+#     full-service frame took effect, which the test reads from BRAKE_HIL_COMMAND (it must be
+#     0: the stand's frames are on the loop's clock from tick 0). Any larger difference is a
+#     different model or a wrong mapping of a column;
 #   - the handle column is the handle applied in the step that produced the row.
 # Then the errors: missing, empty, foreign, truncated and concatenated logs, a missing
 # channel, lost messages, a bad --every.
@@ -75,6 +74,9 @@ k_a=$(awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) c[$i] = i; next }
 [ -n "$k_a" ] || fail "no full-service command in the log"
 shift_steps=$((k_a - t_event_steps))
 echo "[measured] the HIL applied full service at step $k_a (simulate: $t_event_steps; shift $shift_steps steps)"
+# The built-in stand's scenario starts at the loop's tick 0 and its frames are on the loop's
+# clock, so the event lands on simulate's step exactly, whatever the start-up cost.
+[ "$shift_steps" -eq 0 ] || fail "the built-in virtual stand applied full service $shift_steps steps off simulate's"
 
 "$py" - "$tmp/hil.csv" "$tmp/sim.csv" "$shift_steps" <<'EOF' || fail "lcm2csv's CSV differs from simulate's (see above)"
 import csv, sys

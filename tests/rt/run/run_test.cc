@@ -104,10 +104,8 @@ TEST(PublisherThreadTest, PublishesEachChannelAtItsRateInModelTime) {
   EXPECT_EQ(counter.command, 5) << "every accepted command is published";
   EXPECT_EQ(counter.stats, 1);
   EXPECT_EQ(publisher.lcm_errors(), 0);
-  // A train publish counts once whether it carries the pipe, the cars or both: the cars'
-  // 51 times plus the 10 pipe times off the cars' grid (0.05, 0.15, ..., 0.95); the motion
-  // message counts on its own (51).
-  EXPECT_EQ(publisher.messages_published(), 51 + (51 + 10) + 51 + 5 + 1);
+  // Every message counts, also when one train publish sends the pipe and the cars together.
+  EXPECT_EQ(publisher.messages_published(), 51 + 51 + 51 + 21 + 5 + 1);
 }
 
 // The stand's status frame carries every flag of the snapshot, the model fault included.
@@ -404,6 +402,74 @@ TEST(RunHilTest, ADivergingModelLatchesAModelFaultRunsToTheEndAndExits1) {
   const int step = std::stoi(m[1]);
   EXPECT_GE(step, 20) << "diverged before the disturbance at 0.2 s";
   EXPECT_LT(step, 100);
+}
+
+// --stats-hz sets the rate of BRAKE_HIL_STATS (it used to be ignored: always 1 Hz) and 0
+// turns the channel off. 1 s of freight-100, logged with liblcm's file://
+// provider: the loop pushes statistics every 100 ticks at 10 Hz (ticks 100..1000) and the
+// final ones at the stop, so 11; the other channels keep their rates (VALVE 50 Hz: 50 or 51).
+TEST(RunHilTest, StatsHzSetsTheStatsRateAndZeroTurnsItOff) {
+  for (const double hz : {10.0, 0.0}) {
+    RunOptions o;
+    o.train_path = test::SourceDir() + "/config/trains/freight-100.yaml";
+    o.can_map_path = test::SourceDir() + "/config/can/can-map.yaml";
+    o.can_interface = "virtual";
+    o.scenario_path = test::SourceDir() + "/config/scenarios/release-after-full-service.yaml";
+    o.duration_s = 1.0;
+    o.quiet = true;
+    o.publish.stats_hz = hz;
+    const std::string log =
+        ::testing::TempDir() + "/stats-hz-" + std::to_string(int(hz)) + ".lcmlog";
+    std::remove(log.c_str());
+    o.lcm_url = "file://" + log + "?mode=w";
+    ASSERT_EQ(RunHil(o), kRunExitOk) << "--stats-hz " << hz;
+    ::lcm::LogFile in(log, "r");
+    ASSERT_TRUE(in.good()) << log;
+    int stats = 0, valve = 0;
+    std::vector<std::int64_t> command_steps;
+    while (const ::lcm::LogEvent* e = in.readNextEvent()) {
+      stats += e->channel == "BRAKE_HIL_STATS";
+      valve += e->channel == "BRAKE_HIL_VALVE";
+      if (e->channel == "BRAKE_HIL_COMMAND") {
+        brake_hil::stand_command_t c;
+        ASSERT_EQ(c.decode(e->data, 0, e->datalen), e->datalen);
+        command_steps.push_back(c.step);
+      }
+    }
+    EXPECT_EQ(stats, hz > 0.0 ? 11 : 0) << "--stats-hz " << hz;
+    EXPECT_GE(valve, 50) << "--stats-hz " << hz;
+    EXPECT_LE(valve, 51) << "--stats-hz " << hz;
+    // The virtual stand's scenario starts at the loop's first tick, not when the stand was
+    // made (the set-up in between took tens of ms on a slow machine, so the first frames all
+    // came due at once and the scenario ran early): one command every 20 ms = 20 steps, the
+    // first within a period.
+    ASSERT_GE(command_steps.size(), 45u);
+    EXPECT_LE(command_steps[0], 21);
+    for (std::size_t i = 1; i < command_steps.size(); ++i)
+      ASSERT_EQ(command_steps[i] - command_steps[i - 1], 20) << "command " << i;
+  }
+}
+
+TEST(VirtualStandSourceTest, TheFirstReadStartsTheScenario) {
+  config::Scenario scenario;
+  scenario.name = "test";
+  scenario.duration_s = 1.0;
+  config::ScenarioEvent e;
+  e.t_s = 0.04;  // frame 2
+  e.handle.position = models::HandlePosition::kFullService;
+  scenario.events.push_back(e);
+  constexpr std::int64_t kPeriod = 20'000'000;
+  VirtualStandSource source(scenario, 0x210, kPeriod, VirtualStandSource::kStartAtFirstRead, 0);
+  drivers::can::CanFrame frames[8];
+  constexpr std::int64_t kFirst = 7'000'000'000;  // the loop's tick 0, long after construction
+  ASSERT_EQ(source.Read(frames, 8, kFirst), 1) << "frame 0 only, none queued from before";
+  EXPECT_EQ(frames[0].rx_time_ns, kFirst);
+  EXPECT_EQ(source.Read(frames, 8, kFirst + 2 * kPeriod - 1), 1);  // frame 1
+  ASSERT_EQ(source.Read(frames, 8, kFirst + 2 * kPeriod), 1);      // frame 2: full service
+  drivers::can::StandCommand cmd;
+  ASSERT_EQ(drivers::can::DecodeCommand(frames[0], 0x210, &cmd), drivers::can::RejectReason::kNone);
+  EXPECT_EQ(cmd.handle, drivers::can::kHandleFullService);
+  EXPECT_EQ(frames[0].rx_time_ns, kFirst + 2 * kPeriod);
 }
 
 TEST(VirtualStandSourceTest, SendsValidFramesOnItsScheduleFromTheScenario) {
