@@ -205,6 +205,12 @@ ok = ok and (to0 is None or to1 <= to0)
 # later) and an emergency vents the ER by far more than 0.1 kPa, which takes seconds to
 # recharge: a lost message cannot hide it while half of them arrive.
 ok = ok and len(rows) >= 0.5 * (max(steps) - min(steps) + 1)
+gap_s, gap_step = lf.LongestStandSilence(sys.argv[1])
+if not ok and gap_s >= 0.5:
+    # The stand process went silent for the whole timeout (starved of the sandbox's CPU): the
+    # penalty was right, and this run cannot tell whether a bad frame changed anything.
+    sys.exit("UNDECIDED: the stand sent no valid frame for %.3f s after step %d (timeout 0.5 s); "
+             "the penalty in this run is correct, run the test again" % (gap_s, gap_step))
 print(("PASS" if ok else "FAIL") + ": release, 90 psi, no emergency, no penalty in every message")
 sys.exit(0 if ok else 1)
 EOF

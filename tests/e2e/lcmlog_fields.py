@@ -178,6 +178,10 @@ def PenaltyTiming(valve, last_cmd, late_max_s, period_s=1e-3):
     supervisor measures from; the accepting tick's utime difference is printed as well.
     The supervisor trips in the first tick whose monotonic time is >= 500 ms after the tick
     that accepted the last frame; that tick's valve message is the first with penalty_active.
+    It decides after the tick's stamp (after draining CAN), so the decision lies between that
+    stamp and the next tick's: a tick preempted after its stamp (measured: 17 ms under UBSan
+    in UML) trips on a stamp less than 500 ms after the frame. The safety side is therefore
+    checked on the next valve message's stamp: early means even that is under 500 ms.
     When LCM lost valve messages around the trip, the trip lies between the last message seen
     without the penalty and the first seen with it; the check holds only if the whole bracket
     decides it. Returns (ok, text, first_penalty_row)."""
@@ -192,6 +196,8 @@ def PenaltyTiming(valve, last_cmd, late_max_s, period_s=1e-3):
     prev = prev[-1] if prev else None
     if prev is not None and prev["penalty_active"]:
         return False, "penalty already active at step %d, before the timeout" % prev["step"], p1
+    nxt = next((v for v in after if v["step"] > p1["step"]), None)
+    u_n = nxt["utime"] if nxt is not None else p1["utime"]
     u0 = prev["utime"] if prev is not None else u_a
     s0 = prev["step"] if prev is not None else k_a
     f1, f0 = (p1["utime"] - f_a) * 1e-6, (u0 - f_a) * 1e-6  # after the frame's arrival
@@ -205,6 +211,8 @@ def PenaltyTiming(valve, last_cmd, late_max_s, period_s=1e-3):
     # loop's own clock, from the accepting tick's stamp.
     skew_s = (f_a - u_a) * 1e-6 - period_s
     s1, s_0 = (d1, d0) if skew_s > 0.0 else (f1, f0)  # safety-side times, one clock
+    # The latest the trip can have been decided: the next tick's stamp (same clock as s1).
+    s1_next = (u_n - (u_a if skew_s > 0.0 else f_a)) * 1e-6
     text = ("last accepted command at step %d; penalty first seen at step %d (%d steps later), "
             "%.1f ms after the last valid frame's arrival (bound >= %.1f), %.1f ms after the "
             "accepting tick's stamp (bound <= %.1f = 500 ms + 1 tick + late_max %.1f ms); last "
@@ -213,19 +221,22 @@ def PenaltyTiming(valve, last_cmd, late_max_s, period_s=1e-3):
                late_max_s * 1e3, s0, f0 * 1e3, d0 * 1e3,
                "consecutive ticks: exact" if exact else "%d valve messages lost in between"
                % (p1["step"] - s0 - 1)))
+    if nxt is not None and s1 < lo:
+        text += ("; decided before the next stamp (step %d): %.1f ms after the frame"
+                 % (nxt["step"], s1_next * 1e3))
     if skew_s > 0.0:
         text += ("; the accepting tick's stamp is %.1f ms before the frame's kernel stamp: "
                  "CLOCK_REALTIME and the loop's clock drifted apart, so the safety bound is "
                  "checked on the loop's clock (%.1f ms after the accepting tick)"
                  % ((f_a - u_a) * 1e-3, d1 * 1e3))
     if exact:
-        if s1 < lo:
+        if s1_next < lo:
             return False, text + ": EARLY", p1
         if d1 > hi:
             return False, text + ": LATE", p1
         return True, text, p1
     # The trip happened in a tick after `prev` and at or before `p1`.
-    if s1 < lo:
+    if s1_next < lo:
         return False, text + ": EARLY", p1
     if d0 > hi:
         return False, text + ": LATE", p1

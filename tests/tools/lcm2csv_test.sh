@@ -24,19 +24,9 @@ dump=$3
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 src=$(cd "$here/../.." && pwd)
 cd "$src"
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/lcm2csv_test.XXXXXX")
-ok=0
-cleanup() {
-  if [ "$ok" = 1 ] && [ "${KEEP:-0}" != 1 ]; then rm -rf "$tmp"; else echo "evidence kept in $tmp"; fi
-}
-trap cleanup EXIT
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
-fail() {
-  echo "FAIL: $*"
-  exit 1
-}
-pass() { echo "PASS: $*"; }
+# shellcheck source=tests/test_utilities/shell_test.sh
+source "$here/../test_utilities/shell_test.sh"
+shell_test_begin lcm2csv_test
 
 scenario=tests/e2e/scenarios/full-service-short.yaml
 train=config/trains/freight-100.yaml

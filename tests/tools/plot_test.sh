@@ -15,19 +15,9 @@ here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 src=$(cd "$here/../.." && pwd)
 cd "$src"
 plot=tools/plot/plot
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/plot_test.XXXXXX")
-ok=0
-cleanup() {
-  if [ "$ok" = 1 ] && [ "${KEEP:-0}" != 1 ]; then rm -rf "$tmp"; else echo "evidence kept in $tmp"; fi
-}
-trap cleanup EXIT
-py=/usr/bin/python3
-[ -x "$py" ] || py=python3
-fail() {
-  echo "FAIL: $*"
-  exit 1
-}
-pass() { echo "PASS: $*"; }
+# shellcheck source=tests/test_utilities/shell_test.sh
+source "$here/../test_utilities/shell_test.sh"
+shell_test_begin plot_test
 command -v gnuplot >/dev/null || fail "gnuplot is not installed (sudo apt-get install gnuplot-nox)"
 
 # check_pngs [--no-colours] W H FILE...: each FILE is a valid W x H PNG, > 8 KB, with > 16
