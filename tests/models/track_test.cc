@@ -482,6 +482,22 @@ TEST(TrackTest, RejectsBadParameters) {
   p.gauge_m = 1.5;
   p.heading_begin_rad = std::numeric_limits<double>::infinity();
   ExpectRejected(p, "track start");
+  p.heading_begin_rad = 0.0;
+
+  // Finite but huge geometry (found by fuzz_config: a 1e300 m spiral overflowed into undefined
+  // behaviour): segments up to 1000 km, start coordinates within +-1e9 m.
+  p.segments[1] = TangentSegment(1.0e6, 0.0);
+  EXPECT_EQ(ConstructError(p), "(no exception)");
+  p.segments[1] = TangentSegment(1.0e6 + 1.0, 0.0);
+  ExpectRejected(p, "track segment 1 (tangent): length 1e+06 m is longer than the 1000 km limit");
+  p.segments[1] = SpiralSegment(1.0e300, 0.0);
+  ExpectRejected(p, "track segment 1 (spiral): length 1e+300 m is longer than the 1000 km limit");
+  p.segments[1] = SpiralSegment(50.0, 0.0);
+  p.s_begin_m = 2.0e9;
+  ExpectRejected(p, "track start: s and origin must be within +-1e9 m");
+  p.s_begin_m = 0.0;
+  p.origin_m.x() = -1.0e12;
+  ExpectRejected(p, "track start: s and origin must be within +-1e9 m");
 }
 
 // A spiral first or last runs from / to the continuing tangent (zero curvature and cant).
